@@ -1,0 +1,654 @@
+"""Bike models: the YAML schema in code, the loader, and the derived as-built mass properties.
+
+A model file (``models/bikes/*.yaml``, schema ``cornering-bike/1``) states the printed tables. The
+loader checks every key, derives the geometry (steering axis, trail, fork offset, wheel centres,
+CoM positions, crown radii, static loads) once, and builds one **as-built** set of mass properties
+that both the steady-state solver and the URDF generator use:
+
+* each wheel is a link of its own (mass, spin inertia, transverse inertia);
+* the fork is the front assembly minus the front wheel, the rear frame the rear assembly minus the
+  rear wheel (and minus the rider when the rider is a separate body);
+* a link that is not physical gets the smallest isotropic correction ``c·identity`` that makes it
+  physical (:func:`cornering.massprops.isotropic_correction`); the assemblies are then rebuilt
+  from the corrected links, so that the solver and the URDF see the same bodies.
+
+Reference frame: upright, zero steer, x forward, y left, z up, origin at the rear tyre contact
+point on the ground. All values SI.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import tyre as tyre_law
+from .massprops import (RigidBody, combine, inertia_problem, isotropic_correction,
+                        parallel_axis, subtract, with_added_inertia)
+
+GRAVITY = 9.81  # m/s^2, as in the seed thesis and the Whipple benchmark
+
+#: Default wheel radius of gyration about the spin axis, as a fraction of the wheel radius.
+WHEEL_GYRATION_FRACTION = 0.95
+#: A default wheel never takes more than this fraction of its assembly's (rider-less) mass.
+WHEEL_MASS_CAP_FRACTION = 0.7
+
+
+class ModelError(ValueError):
+    """A model file is malformed or physically impossible; the message names file and key."""
+
+    def __init__(self, source, key: str, message: str):
+        self.source = str(source)
+        self.key = key
+        super().__init__(f"{source}: {key}: {message}" if key else f"{source}: {message}")
+
+
+# --------------------------------------------------------------------------------------------
+# Where the models live
+# --------------------------------------------------------------------------------------------
+
+def models_dir() -> Path:
+    """The ``models/`` folder: ``$CORNERING_MODELS`` or the repository's own."""
+    env = os.environ.get("CORNERING_MODELS")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "models"
+
+
+def _norm(name: str) -> str:
+    return re.sub(r"[^a-z0-9]", "", name.lower())
+
+
+def _read_yaml(path: Path) -> dict:
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise ModelError(path, "", f"cannot read the file ({exc.strerror or exc})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        raise ModelError(path, "", f"is not valid YAML{where}") from None
+    if not isinstance(data, dict):
+        raise ModelError(path, "", "must be a YAML mapping")
+    return data
+
+
+def bike_files() -> dict[str, Path]:
+    """Model files under ``models/bikes``, by file stem."""
+    return {p.stem: p for p in sorted((models_dir() / "bikes").glob("*.yaml"))}
+
+
+def bike_registry() -> dict[str, tuple[str, tuple[str, ...], Path]]:
+    """Known bikes: ``{stem: (display name, aliases, path)}``, read from the model files."""
+    out = {}
+    for stem, path in bike_files().items():
+        try:
+            data = _read_yaml(path)
+        except ModelError:
+            data = {}
+        aliases = data.get("aliases") or []
+        out[stem] = (str(data.get("name", stem)), tuple(str(a) for a in aliases), path)
+    return out
+
+
+def resolve_bike(name: str) -> Path:
+    """Find a bike's model file by stem, display name or alias, case-insensitively.
+
+    Raises
+    ------
+    KeyError
+        With a message listing the known bikes.
+    """
+    want = _norm(name)
+    for stem, (display, aliases, path) in bike_registry().items():
+        if want in {_norm(stem), _norm(display), *(_norm(a) for a in aliases)}:
+            return path
+    known = ", ".join(f"{stem} ({', '.join(al[:3])})" if al else stem
+                      for stem, (_, al, _) in bike_registry().items())
+    raise KeyError(f"unknown bike {name!r}; known bikes: {known}")
+
+
+# --------------------------------------------------------------------------------------------
+# Reading keys with clear messages
+# --------------------------------------------------------------------------------------------
+
+class _Reader:
+    """Typed access to a nested mapping that names the file and dotted key on every error."""
+
+    def __init__(self, source, data: dict, prefix: str = ""):
+        self.source, self.data, self.prefix = source, data, prefix
+
+    def key(self, k: str) -> str:
+        return f"{self.prefix}{k}"
+
+    def fail(self, k: str, msg: str):
+        raise ModelError(self.source, self.key(k), msg)
+
+    def has(self, k: str) -> bool:
+        return k in self.data and self.data[k] is not None
+
+    def sub(self, k: str, optional: bool = False) -> "_Reader | None":
+        if not self.has(k):
+            if optional:
+                return None
+            self.fail(k, "missing key")
+        v = self.data[k]
+        if not isinstance(v, dict):
+            self.fail(k, f"must be a mapping, got {type(v).__name__}")
+        return _Reader(self.source, v, self.key(k) + ".")
+
+    def num(self, k: str, default=None, *, positive=False, nonneg=False, lo=None, hi=None) -> float:
+        if not self.has(k):
+            if default is None:
+                self.fail(k, "missing key")
+            return float(default)
+        v = self.data[k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            self.fail(k, f"must be a number, got {type(v).__name__} {v!r}")
+        v = float(v)
+        if not math.isfinite(v):
+            self.fail(k, f"must be finite, got {v}")
+        if positive and v <= 0:
+            self.fail(k, f"must be positive, got {v:g}")
+        if nonneg and v < 0:
+            self.fail(k, f"must not be negative, got {v:g}")
+        if lo is not None and v <= lo:
+            self.fail(k, f"must be greater than {lo:g}, got {v:g}")
+        if hi is not None and v >= hi:
+            self.fail(k, f"must be less than {hi:g}, got {v:g}")
+        return v
+
+    def text(self, k: str, default=None) -> str:
+        if not self.has(k):
+            if default is None:
+                self.fail(k, "missing key")
+            return default
+        v = self.data[k]
+        if not isinstance(v, str):
+            self.fail(k, f"must be a string, got {type(v).__name__}")
+        return v
+
+    def flag(self, k: str, default: bool) -> bool:
+        if not self.has(k):
+            return default
+        v = self.data[k]
+        if not isinstance(v, bool):
+            self.fail(k, f"must be true or false, got {v!r}")
+        return v
+
+
+# --------------------------------------------------------------------------------------------
+# Model objects
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Wheel:
+    """A wheel with a toroidal tyre.
+
+    Attributes
+    ----------
+    radius : float
+        Outer radius r [m].
+    torus_radius : float
+        Radius ρ of the torus centre circle [m]; the crown radius is t = r − ρ.
+    spin_inertia : float
+        Moment of inertia about the axle [kg·m²].
+    mass : float
+        Mass [kg] (``mass_defaulted`` tells whether the file gave it).
+    transverse_inertia : float
+        Moment of inertia about a diameter [kg·m²].
+    centre : ndarray, shape (3,)
+        Wheel centre in the reference configuration [m].
+    tyre : TyreParams
+        The tyre law's parameters, nominal load resolved.
+    """
+
+    radius: float
+    torus_radius: float
+    spin_inertia: float
+    mass: float
+    transverse_inertia: float
+    centre: np.ndarray
+    tyre: tyre_law.TyreParams
+    mass_defaulted: bool = False
+    tyre_ref: str = ""
+
+    @property
+    def crown_radius(self) -> float:
+        """Tyre crown radius t = r − ρ [m]."""
+        return self.radius - self.torus_radius
+
+    def body(self, name: str) -> RigidBody:
+        """The wheel as a rigid body in the reference configuration (axle along y)."""
+        inertia = np.diag([self.transverse_inertia, self.spin_inertia, self.transverse_inertia])
+        return RigidBody(name, self.mass, self.centre, inertia)
+
+
+@dataclass(frozen=True)
+class Correction:
+    """A documented change from the printed table to the as-built set."""
+
+    link: str
+    isotropic_kgm2: float
+    reason: str
+    principal_before: tuple
+    principal_after: tuple
+
+
+@dataclass(frozen=True)
+class RiderBody:
+    """The rider as a body of its own, in the reference configuration."""
+
+    name: str
+    body: RigidBody
+    source: str
+
+
+@dataclass(frozen=True)
+class Bike:
+    """A two-wheeler model: printed tables, derived geometry and as-built mass properties.
+
+    Geometry is in the reference configuration (see module docstring). ``front`` and ``rear``
+    are the as-built assemblies (front: fork + front wheel; rear: rear frame + rear wheel, rider
+    included), the bodies the solver uses. ``links`` gives the same mass as URDF links.
+    """
+
+    key: str
+    name: str
+    aliases: tuple
+    source: str
+    provenance: str
+    wheelbase: float
+    normal_trail: float
+    caster: float
+    steer_axis_point: np.ndarray     # where the steering axis meets the ground [m]
+    steer_axis: np.ndarray           # unit vector along the steering axis, pointing up
+    front_wheel: Wheel
+    rear_wheel: Wheel
+    fork: RigidBody                  # as built, wheel excluded
+    rear_frame: RigidBody            # as built, wheel and rider excluded
+    rider: RiderBody | None
+    printed_front: RigidBody
+    printed_rear: RigidBody
+    corrections: tuple
+    notes: tuple                     # table inconsistencies, for `cornering show`
+    steering_point_check: tuple | None = None
+    gravity: float = GRAVITY
+    assumptions: dict = field(default_factory=dict)
+
+    # ---- assemblies, as built ------------------------------------------------------------
+    @property
+    def front(self) -> RigidBody:
+        """Front assembly as built: fork and front wheel."""
+        return combine("front", [self.fork, self.front_wheel.body("front_wheel")])
+
+    @property
+    def rear_body(self) -> RigidBody:
+        """Rear frame with the rider, as one body (wheel excluded)."""
+        parts = [self.rear_frame] + ([self.rider.body] if self.rider else [])
+        return combine("rear_body", parts)
+
+    @property
+    def rear(self) -> RigidBody:
+        """Rear assembly as built: rear frame, rider and rear wheel."""
+        return combine("rear", [self.rear_body, self.rear_wheel.body("rear_wheel")])
+
+    @property
+    def total(self) -> RigidBody:
+        """The whole vehicle as one body."""
+        return combine("total", [self.front, self.rear])
+
+    @property
+    def mass(self) -> float:
+        """Total mass [kg]."""
+        return self.front.mass + self.rear.mass
+
+    def links(self, separate_rider: bool = False) -> dict[str, RigidBody]:
+        """URDF links as built, keyed by link name.
+
+        With ``separate_rider`` the rider is a link of its own and the rear frame carries the
+        rest; otherwise the rear frame carries the rider too. Either way the assemblies are the
+        same.
+        """
+        out = {}
+        if separate_rider and self.rider is not None:
+            out["rear_frame"] = self.rear_frame
+            out["rider"] = self.rider.body.renamed("rider")
+        else:
+            out["rear_frame"] = self.rear_body.renamed("rear_frame")
+        out["fork"] = self.fork
+        out["front_wheel"] = self.front_wheel.body("front_wheel")
+        out["rear_wheel"] = self.rear_wheel.body("rear_wheel")
+        return out
+
+    # ---- derived geometry ----------------------------------------------------------------
+    @property
+    def fork_offset(self) -> float:
+        """Perpendicular distance of the front wheel centre ahead of the steering axis [m]."""
+        return self.front_wheel.radius * math.sin(self.caster) - self.normal_trail
+
+    @property
+    def ground_trail(self) -> float:
+        """Mechanical trail on the ground, a_n / cos ε [m]."""
+        return self.normal_trail / math.cos(self.caster)
+
+    @property
+    def static_loads(self) -> tuple[float, float]:
+        """Static normal loads (front, rear) upright on flat ground [N]."""
+        return static_loads(self.total, self.wheelbase, self.gravity)
+
+    def axis_point_at_height(self, z: float) -> np.ndarray:
+        """Point of the steering axis at height ``z`` in the reference configuration [m]."""
+        s = self.steer_axis
+        return self.steer_axis_point + (z / s[2]) * s
+
+
+def static_loads(total: RigidBody, wheelbase: float, g: float = GRAVITY) -> tuple[float, float]:
+    """Static loads (front, rear) of a body on two contacts at x = 0 and x = wheelbase [N]."""
+    w = total.mass * g
+    nf = w * total.com[0] / wheelbase
+    return nf, w - nf
+
+
+def steering_frame(caster: float) -> np.ndarray:
+    """Columns: the steering frame's axes in reference axes (x normal forward, y left, z axis)."""
+    s = np.array([-math.sin(caster), 0.0, math.cos(caster)])
+    n = np.array([math.cos(caster), 0.0, math.sin(caster)])
+    return np.column_stack([n, [0.0, 1.0, 0.0], s])
+
+
+def _inertia(r: _Reader, k: str, caster: float | None) -> np.ndarray:
+    sub = r.sub(k)
+    frame = sub.text("frame", "body")
+    if frame not in ("body", "steering"):
+        sub.fail("frame", f"must be 'body' or 'steering', got {frame!r}")
+    if frame == "steering" and caster is None:
+        sub.fail("frame", "'steering' is only meaningful for the front assembly")
+    xx, yy, zz = (sub.num(a, positive=True) for a in ("xx", "yy", "zz"))
+    xy, xz, yz = (sub.num(a, 0.0) for a in ("xy", "xz", "yz"))
+    tensor = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    if frame == "steering":
+        rot = steering_frame(caster)
+        tensor = rot @ tensor @ rot.T
+    return tensor
+
+
+def _com_xz(r: _Reader, k: str) -> np.ndarray:
+    sub = r.sub(k)
+    return np.array([sub.num("x_m"), sub.num("y_m", 0.0), sub.num("z_m", positive=True)])
+
+
+def _load_tyre(source, key: str, ref: str, nominal_load: float) -> tyre_law.TyreParams:
+    m = re.fullmatch(r"([\w.-]+)/(front|rear)", ref)
+    if not m:
+        raise ModelError(source, key, f"must read 'TYRESET/front' or 'TYRESET/rear', got {ref!r}")
+    path = models_dir() / "tyres" / f"{m.group(1).replace('-', '_')}.yaml"
+    if not path.exists():
+        known = ", ".join(p.stem.replace("_", "-") for p in (models_dir() / "tyres").glob("*.yaml"))
+        raise ModelError(source, key, f"unknown tyre set {m.group(1)!r}; known: {known}")
+    data = _read_yaml(path)
+    table = data.get(m.group(2))
+    if not isinstance(table, dict):
+        raise ModelError(path, m.group(2), "missing tyre table")
+    try:
+        return tyre_law.tyre_params_from_mapping(table, nominal_load)
+    except (KeyError, TypeError, ValueError) as exc:
+        msg = exc.args[0] if exc.args else str(exc)
+        raise ModelError(path, m.group(2), str(msg)) from None
+
+
+def _load_rider(source, r: _Reader) -> RiderBody:
+    name = r.text("body")
+    path = models_dir() / "riders" / f"{name.replace('-', '_')}.yaml"
+    if not path.exists():
+        r.fail("body", f"unknown rider body {name!r} (no {path.name} in models/riders)")
+    rr = _Reader(path, _read_yaml(path))
+    mass = rr.num("mass_kg", positive=True)
+    com = _com_xz(rr, "com")
+    if r.has("x_m"):
+        com[0] = r.num("x_m")
+    if r.has("z_m"):
+        com[2] = r.num("z_m", positive=True)
+    inertia = _inertia(rr, "inertia_kgm2", None)
+    problem = inertia_problem(inertia)
+    if problem:
+        rr.fail("inertia_kgm2", problem)
+    return RiderBody(rr.text("name", name), RigidBody("rider", mass, com, inertia), str(path))
+
+
+def _wheel_defaults(r: _Reader, radius: float, crown: float, spin: float, cap_mass: float):
+    """Mass and transverse inertia of a wheel: the file's, or the documented defaults."""
+    if r.has("mass_kg"):
+        mass, defaulted = r.num("mass_kg", positive=True), False
+    else:
+        mass = min(spin / (WHEEL_GYRATION_FRACTION * radius) ** 2,
+                   WHEEL_MASS_CAP_FRACTION * cap_mass)
+        defaulted = True
+    if spin > mass * radius ** 2 * (1 + 1e-9):
+        r.fail("spin_inertia_kgm2", f"{spin:g} kg m^2 exceeds that of a ring of the wheel's mass "
+               f"at its outer radius ({mass * radius ** 2:.4g} kg m^2)")
+    if r.has("transverse_inertia_kgm2"):
+        transverse = r.num("transverse_inertia_kgm2", positive=True)
+        if 2 * transverse < spin * (1 - 1e-9):
+            r.fail("transverse_inertia_kgm2", f"breaks the triangle inequality: 2 x {transverse:g}"
+                   f" < spin inertia {spin:g} kg m^2")
+    else:
+        # thin ring or disc (I_w / 2) plus the spread of the tyre section across the crown
+        transverse = spin / 2 + mass * (2 * crown) ** 2 / 12
+    return mass, transverse, defaulted
+
+
+def load_bike(name_or_path) -> Bike:
+    """Load a bike by registry name/alias or from a YAML path.
+
+    Raises
+    ------
+    KeyError
+        Unknown bike name (the message lists the known ones).
+    ModelError
+        Malformed or physically impossible file (the message names the file and key).
+    """
+    p = Path(str(name_or_path))
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        path = p
+    else:
+        path = resolve_bike(str(name_or_path))
+    return load_bike_file(path)
+
+
+def load_bike_file(path) -> Bike:
+    """Load and check one bike model file; see :func:`load_bike`."""
+    path = Path(path)
+    data = _read_yaml(path)
+    r = _Reader(path, data)
+    schema = r.text("schema")
+    if schema != "cornering-bike/1":
+        r.fail("schema", f"unsupported schema {schema!r} (expected 'cornering-bike/1')")
+    name = r.text("name")
+    aliases = data.get("aliases") or []
+    if not isinstance(aliases, list) or not all(isinstance(a, str) for a in aliases):
+        r.fail("aliases", "must be a list of strings")
+
+    g = r.sub("geometry")
+    wheelbase = g.num("wheelbase_m", positive=True)
+    normal_trail = g.num("normal_trail_m")
+    caster = math.radians(g.num("caster_deg", lo=-60.0, hi=60.0))
+    if abs(normal_trail) >= 0.5 * wheelbase:
+        g.fail("normal_trail_m", f"{normal_trail:g} m is not plausible for a wheelbase of "
+               f"{wheelbase:g} m")
+    check = None
+    if g.has("steering_point_check"):
+        q = g.sub("steering_point_check")
+        check = (q.num("x_m"), q.num("z_m", positive=True))
+
+    w = r.sub("wheels")
+    wheel_geo = {}
+    for side in ("front", "rear"):
+        ws = w.sub(side)
+        radius = ws.num("radius_m", positive=True)
+        rho = ws.num("torus_radius_m", positive=True)
+        if rho > radius:
+            ws.fail("torus_radius_m", f"the crown radius r - rho = {radius - rho:.4g} m is "
+                    "negative: the torus radius must not exceed the wheel radius")
+        spin = ws.num("spin_inertia_kgm2", positive=True)
+        wheel_geo[side] = (ws, radius, rho, spin)
+
+    steer_axis = np.array([-math.sin(caster), 0.0, math.cos(caster)])
+    axis_point = np.array([wheelbase + normal_trail / math.cos(caster), 0.0, 0.0])
+    rf = wheel_geo["front"][1]
+    rr_ = wheel_geo["rear"][1]
+    front_centre = np.array([wheelbase, 0.0, rf])
+    rear_centre = np.array([0.0, 0.0, rr_])
+
+    # ---- printed assemblies --------------------------------------------------------------
+    fa = r.sub("front_assembly")
+    mf = fa.num("mass_kg", positive=True)
+    fc = fa.sub("com")
+    if fc.has("offset_from_axis_m") or fc.has("along_axis_m"):
+        n_axis = np.array([math.cos(caster), 0.0, math.sin(caster)])
+        foot = axis_point + np.dot(front_centre - axis_point, steer_axis) * steer_axis
+        com_f = foot + fc.num("along_axis_m") * steer_axis + fc.num("offset_from_axis_m") * n_axis
+    else:
+        com_f = _com_xz(fa, "com")
+    if com_f[2] <= 0:
+        fa.fail("com", f"puts the front CoM below the ground (z = {com_f[2]:.4g} m)")
+    inertia_f = _inertia(fa, "inertia_kgm2", caster)
+    front_includes_wheel = fa.flag("includes_wheel", True)
+
+    ra = r.sub("rear_assembly")
+    mr = ra.num("mass_kg", positive=True)
+    com_r = _com_xz(ra, "com")
+    inertia_r = _inertia(ra, "inertia_kgm2", None)
+    rear_includes_wheel = ra.flag("includes_wheel", True)
+    rear_includes_rider = ra.flag("includes_rider", False)
+
+    rider = None
+    rsub = r.sub("rider", optional=True)
+    if rsub is not None:
+        rider = _load_rider(path, rsub)
+    # includes_rider without a rider body: the rider is merged and cannot be separated
+
+    printed_front = RigidBody("front_printed", mf, com_f, inertia_f)
+    printed_rear = RigidBody("rear_printed", mr, com_r, inertia_r)
+    for rd, key, body in ((fa, "inertia_kgm2", printed_front), (ra, "inertia_kgm2", printed_rear)):
+        if np.linalg.eigvalsh(body.inertia)[0] <= 0:
+            rd.fail(key, "is not positive definite")
+
+    # ---- wheels --------------------------------------------------------------------------
+    rider_mass = rider.body.mass if (rider and rear_includes_rider) else 0.0
+    caps = {"front": mf, "rear": mr - rider_mass}
+    centres = {"front": front_centre, "rear": rear_centre}
+    static_guess = static_loads(combine("t", [printed_front, printed_rear]), wheelbase)
+    wheels = {}
+    for i, side in enumerate(("front", "rear")):
+        ws, radius, rho, spin = wheel_geo[side]
+        mass, transverse, defaulted = _wheel_defaults(ws, radius, radius - rho, spin, caps[side])
+        tyre_ref = ws.text("tyre")
+        wheels[side] = (ws, radius, rho, spin, mass, transverse, defaulted, tyre_ref)
+
+    # ---- links and corrections -----------------------------------------------------------
+    corrections = []
+
+    def fixed(rd: _Reader, link: RigidBody, policy: str, why: str) -> RigidBody:
+        problem = inertia_problem(link.inertia)
+        if problem is None:
+            return link
+        if policy != "isotropic":
+            rd.fail("inertia_kgm2", f"{why}: the {link.name} {problem}, and the file's "
+                    f"correction policy is {policy!r}")
+        c = isotropic_correction(link)
+        out = with_added_inertia(link, c)
+        corrections.append(Correction(link.name, c, f"{why}: {problem}",
+                                      tuple(link.principal_moments()),
+                                      tuple(out.principal_moments())))
+        return out
+
+    cor = r.sub("corrections", optional=True)
+    policy = cor.text("policy", "isotropic") if cor else "none"
+    if policy not in ("isotropic", "none"):
+        cor.fail("policy", f"must be 'isotropic' or 'none', got {policy!r}")
+
+    def wheel_obj(side, nominal):
+        ws, radius, rho, spin, mass, transverse, defaulted, tyre_ref = wheels[side]
+        tp = _load_tyre(path, f"wheels.{side}.tyre", tyre_ref, nominal)
+        return Wheel(radius, rho, spin, mass, transverse, centres[side], tp, defaulted, tyre_ref)
+
+    fw0 = wheel_obj("front", 1.0)
+    rw0 = wheel_obj("rear", 1.0)
+    try:
+        if front_includes_wheel:
+            fork = subtract("fork", printed_front, fw0.body("front_wheel"))
+        else:
+            fork = printed_front.renamed("fork")
+        rear_minus = (subtract("rear_body", printed_rear, rw0.body("rear_wheel"))
+                      if rear_includes_wheel else printed_rear.renamed("rear_body"))
+        if rider is not None and rear_includes_rider:
+            frame = subtract("rear_frame", rear_minus, rider.body)
+        else:
+            frame = rear_minus.renamed("rear_frame")
+    except ValueError as exc:
+        raise ModelError(path, "wheels", str(exc)) from None
+    fork = fixed(fa, fork, policy, "front assembly minus front wheel" if front_includes_wheel
+                 else "front assembly")
+    frame = fixed(ra, frame, policy, "rear assembly minus rear wheel" +
+                  (" and rider" if rider is not None and rear_includes_rider else ""))
+    if rider is not None and not rear_includes_rider:
+        rider = None  # a rider body named but not part of the tables is not carried
+
+    total = combine("total", [fork, fw0.body("f"), frame, rw0.body("r")] +
+                    ([rider.body] if rider else []))
+    nf, nr = static_loads(total, wheelbase)
+    if nf <= 0 or nr <= 0:
+        raise ModelError(path, "rear_assembly.com", f"the total CoM (x = {total.com[0]:.3f} m) "
+                         f"lies outside the wheelbase: static loads {nf:.1f} N / {nr:.1f} N")
+    del static_guess
+    front_wheel = wheel_obj("front", nf)
+    rear_wheel = wheel_obj("rear", nr)
+
+    notes = []
+    if check is not None:
+        bq = float(axis_point[0] - check[1] * math.tan(caster))
+        dev = check[0] - bq
+        if abs(dev) > 0.005:
+            notes.append(f"printed steering point Q (b_q = {check[0]:.4f} m at h_q = {check[1]:.3f}"
+                         f" m) is {dev * 1000:+.0f} mm off the axis derived from p, a_n and caster"
+                         f" (b_q = {bq:.4f} m); the derived axis is used")
+    fork_offset = rf * math.sin(caster) - normal_trail
+    if fork_offset < 0:
+        notes.append(f"negative fork offset r_f sin(eps) - a_n = {fork_offset * 1000:.1f} mm "
+                     "(front wheel centre behind the steering axis): unusual, kept as printed")
+    if inertia_problem(printed_front.inertia):
+        notes.append(f"printed front-assembly inertia {inertia_problem(printed_front.inertia)}")
+    if inertia_problem(printed_rear.inertia):
+        notes.append(f"printed rear-assembly inertia {inertia_problem(printed_rear.inertia)}")
+    for side, wh in (("front", front_wheel), ("rear", rear_wheel)):
+        if wh.mass_defaulted:
+            notes.append(f"{side} wheel mass {wh.mass:.2f} kg is a documented default "
+                         f"(radius of gyration {math.sqrt(wh.spin_inertia / wh.mass):.3f} m)")
+
+    return Bike(
+        key=path.stem, name=name, aliases=tuple(aliases), source=str(path),
+        provenance=str(data.get("provenance", "")).strip(),
+        wheelbase=wheelbase, normal_trail=normal_trail, caster=caster,
+        steer_axis_point=axis_point, steer_axis=steer_axis,
+        front_wheel=front_wheel, rear_wheel=rear_wheel, fork=fork, rear_frame=frame,
+        rider=rider, printed_front=printed_front, printed_rear=printed_rear,
+        corrections=tuple(corrections), notes=tuple(notes), steering_point_check=check,
+    )
+
+
+def known_bikes() -> list[str]:
+    """Stems of the model files under ``models/bikes``."""
+    return list(bike_files())
+
+
+__all__ = ["Bike", "Wheel", "RigidBody", "ModelError", "load_bike", "load_bike_file",
+           "resolve_bike", "known_bikes", "bike_registry", "models_dir", "GRAVITY",
+           "parallel_axis"]

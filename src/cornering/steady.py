@@ -1,0 +1,724 @@
+"""Steady-state cornering: the nonlinear equilibrium of a two-wheeler in a uniform turn.
+
+All bodies turn at yaw rate Ω = V/R about the vertical axis through the turn centre C; each wheel
+also spins at the rate that rolling gives. Newton–Euler for every body, with the CoM acceleration
+``-Ω² r_horizontal`` and the rate of change of angular momentum ``Ωk × H``, gives algebraic
+equations. The unknowns, for an input (R, V):
+
+====  ==========================================================================
+ψ     yaw of the rear frame relative to the path tangent (sets the rear slip)
+φ     roll, positive leaning to the left
+δ     steer, positive to the left, about the steering axis
+μ     pitch (right-hand about the rear frame's y axis: positive nose down)
+N_f   front normal load
+N_r   rear normal load
+S_r   rear longitudinal (drive) force
+S_f   front longitudinal force (from the free front wheel's spin balance)
+τ     rider's steering torque about the steering axis (positive to the left)
+====  ==========================================================================
+
+and nine equations: the vehicle's three force and three moment balances, the front assembly's
+moment about the steering axis, the front wheel's spin balance, and the front contact on the
+ground. With input (R, φ) the speed V replaces φ as an unknown.
+
+Internally every angle and force is signed in the vehicle's left-handed sense above and the turn
+has a direction ``d`` (+1 left, −1 right); reported values are "into the turn" (``d`` times the
+internal value). Everything is vectorised over many turns at once (shape (n, ...)), which is what
+makes a 60 × 60 map fast; one turn is the case n = 1.
+
+Frames: ground z up; the rear contact point is the origin, the path tangent there is +x, and the
+turn centre is at (0, d·R, 0).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import tyre as tl
+from .contact import torus_contact
+from .params import Bike
+
+EZ = np.array([0.0, 0.0, 1.0])
+EY = np.array([0.0, 1.0, 0.0])
+
+N_UNKNOWNS = 9
+IDX = dict(psi=0, phi=1, delta=2, mu=3, nf=4, nr=5, sr=6, sf=7, tau=8)
+
+
+def _cross(a, b):
+    return np.cross(a, b)
+
+
+def _dot(a, b):
+    return np.sum(a * b, axis=-1)
+
+
+def _rot_x(a):
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1),
+                     np.stack([z, s, c], -1)], -2)
+
+
+def _rot_y(a):
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1),
+                     np.stack([-s, z, c], -1)], -2)
+
+
+def _rot_z(a):
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1),
+                     np.stack([z, z, o], -1)], -2)
+
+
+def _rot_axis(axis, angle):
+    """Rodrigues rotation about a fixed unit ``axis`` (3,) by ``angle`` (n,)."""
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    c, s = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
+    return c * np.eye(3) + s * k + (1 - c) * np.outer(axis, axis)
+
+
+def _mv(m, v):
+    return np.einsum("nij,nj->ni", m, v)
+
+
+@dataclass(frozen=True)
+class VehicleData:
+    """The constants the equations need, taken once from a :class:`Bike`."""
+
+    g: float
+    m_f: float
+    m_r: float
+    c_f: np.ndarray        # front assembly CoM, reference frame
+    c_r: np.ndarray
+    I_f: np.ndarray        # central inertia, reference axes (front at zero steer)
+    I_r: np.ndarray
+    axis_point: np.ndarray
+    axis: np.ndarray
+    wc_f: np.ndarray       # wheel centres, reference frame
+    wc_r: np.ndarray
+    rho_f: float
+    t_f: float
+    rho_r: float
+    t_r: float
+    Iw_f: float
+    Iw_r: float
+    tyre_f: tl.TyreParams
+    tyre_r: tl.TyreParams
+    wheelbase: float
+    mass: float
+
+    @classmethod
+    def from_bike(cls, bike: Bike) -> "VehicleData":
+        """Collect the as-built bodies and wheel data of ``bike``."""
+        fr, rr = bike.front, bike.rear
+        fw, rw = bike.front_wheel, bike.rear_wheel
+        return cls(bike.gravity, fr.mass, rr.mass, fr.com, rr.com, fr.inertia, rr.inertia,
+                   bike.steer_axis_point, bike.steer_axis, fw.centre, rw.centre,
+                   fw.torus_radius, fw.crown_radius, rw.torus_radius, rw.crown_radius,
+                   fw.spin_inertia, rw.spin_inertia, fw.tyre, rw.tyre, bike.wheelbase,
+                   fr.mass + rr.mass)
+
+
+def kinematics(vd: VehicleData, psi, phi, delta, mu):
+    """World pose of both assemblies and both contacts for the given attitude (batched).
+
+    The rear contact point is placed at the origin. Returns a dict of arrays.
+    """
+    n = psi.shape[0]
+    R_r = _rot_z(psi) @ _rot_x(-phi) @ _rot_y(mu)
+    R_s = _rot_axis(vd.axis, delta)
+    R_f = R_r @ R_s
+    normal = np.broadcast_to(EZ, (n, 3))
+    a_r = R_r[:, :, 1]
+    a_f = R_f[:, :, 1]
+    # place the rear wheel so that its contact is at the origin: P = c + rho u - t n
+    zero = np.zeros((n, 3))
+    rc0 = torus_contact(zero, a_r, vd.rho_r, vd.t_r, normal)
+    c_rw = -rc0.point  # c = P - (rho u - t n) with P = 0
+    origin = c_rw - _mv(R_r, np.broadcast_to(vd.wc_r, (n, 3)))
+
+    def front_point(x_ref):
+        local = vd.axis_point + np.einsum("nij,j->ni", R_s, x_ref - vd.axis_point)
+        return origin + _mv(R_r, local)
+
+    c_fw = front_point(vd.wc_f)
+    rear_contact = torus_contact(c_rw, a_r, vd.rho_r, vd.t_r, normal)
+    front_contact = torus_contact(c_fw, a_f, vd.rho_f, vd.t_f, normal)
+    return dict(
+        R_r=R_r, R_f=R_f, a_r=a_r, a_f=a_f, c_rw=c_rw, c_fw=c_fw, normal=normal,
+        com_r=origin + _mv(R_r, np.broadcast_to(vd.c_r, (n, 3))),
+        com_f=front_point(vd.c_f),
+        I_r=R_r @ vd.I_r @ np.swapaxes(R_r, 1, 2),
+        I_f=R_f @ vd.I_f @ np.swapaxes(R_f, 1, 2),
+        axis_w=_mv(R_r, np.broadcast_to(vd.axis, (n, 3))),
+        axis_pt=origin + _mv(R_r, np.broadcast_to(vd.axis_point, (n, 3))),
+        rc=rear_contact, fc=front_contact,
+    )
+
+
+def _tyre(p: tl.TyreParams, contact, v_point, load, fx):
+    """Slip, camber, lateral force and moments of one tyre (internal, left-positive signs)."""
+    vf = _dot(v_point, contact.forward)
+    vl = _dot(v_point, contact.lateral)
+    slip = np.arctan2(-vl, vf)
+    gamma = contact.camber
+    fy = tl.lateral_force(p, slip, gamma, load, fx)
+    m_align = tl.aligning_moment(p, slip, fy)
+    m_twist = tl.twisting_moment(p, gamma, load)
+    m_roll = tl.rolling_resistance_moment(p, load, contact.rolling_radius)
+    return slip, gamma, fy, m_align, m_twist, m_roll
+
+
+def evaluate(vd: VehicleData, x, R, V, d):
+    """Residuals and every intermediate quantity at state ``x`` (n, 9) (internal signs).
+
+    ``R``, ``V`` and ``d`` are arrays (n,). Returns ``(residual (n, 9), details dict)``.
+    """
+    psi, phi, delta, mu = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
+    nf, nr, sr, sf, tau = x[:, 4], x[:, 5], x[:, 6], x[:, 7], x[:, 8]
+    k = kinematics(vd, psi, phi, delta, mu)
+    n = x.shape[0]
+    omega = d * V / R
+    w = omega[:, None] * EZ
+    centre = np.zeros((n, 3))
+    centre[:, 1] = d * R
+
+    def vel(p):
+        return _cross(w, p - centre)
+
+    rc, fc = k["rc"], k["fc"]
+    v_rc, v_fc = vel(rc.point), vel(fc.point)
+    # spin rates from rolling without longitudinal slip: (v_P + ω_s a × (P - c))·f = 0
+    spin_r = _dot(v_rc, rc.forward) / -_dot(_cross(k["a_r"], rc.point - k["c_rw"]), rc.forward)
+    spin_f = _dot(v_fc, fc.forward) / -_dot(_cross(k["a_f"], fc.point - k["c_fw"]), fc.forward)
+
+    tr = _tyre(vd.tyre_r, rc, v_rc, nr, sr)
+    tf = _tyre(vd.tyre_f, fc, v_fc, nf, sf)
+    slip_r, gam_r, fy_r, mal_r, mtw_r, mrr_r = tr
+    slip_f, gam_f, fy_f, mal_f, mtw_f, mrr_f = tf
+
+    nvec = k["normal"]
+    F_r = nr[:, None] * nvec + sr[:, None] * rc.forward + fy_r[:, None] * rc.lateral
+    F_f = nf[:, None] * nvec + sf[:, None] * fc.forward + fy_f[:, None] * fc.lateral
+    # tyre moments on the wheels: about the normal, and rolling resistance about the axle
+    M_r = (mal_r + mtw_r)[:, None] * nvec - mrr_r[:, None] * k["a_r"]
+    M_f = (mal_f + mtw_f)[:, None] * nvec - mrr_f[:, None] * k["a_f"]
+
+    g_vec = np.array([0.0, 0.0, -vd.g])
+    acc_f = -omega[:, None] ** 2 * (k["com_f"] - centre) * np.array([1.0, 1.0, 0.0])
+    acc_r = -omega[:, None] ** 2 * (k["com_r"] - centre) * np.array([1.0, 1.0, 0.0])
+    Hf_body = _mv(k["I_f"], w)
+    Hr_body = _mv(k["I_r"], w)
+    Hf_spin = (vd.Iw_f * spin_f)[:, None] * k["a_f"]
+    Hr_spin = (vd.Iw_r * spin_r)[:, None] * k["a_r"]
+    dHf = _cross(w, Hf_body + Hf_spin)
+    dHr = _cross(w, Hr_body + Hr_spin)
+
+    force = F_r + F_f + (vd.m_f + vd.m_r) * g_vec - vd.m_f * acc_f - vd.m_r * acc_r
+    moment = (_cross(rc.point, F_r) + _cross(fc.point, F_f) + M_r + M_f
+              + _cross(k["com_f"], vd.m_f * (g_vec - acc_f))
+              + _cross(k["com_r"], vd.m_r * (g_vec - acc_r)) - dHf - dHr)
+    s, q = k["axis_w"], k["axis_pt"]
+    steer_parts = dict(
+        gravity=-_dot(_cross(k["com_f"] - q, vd.m_f * np.broadcast_to(g_vec, (n, 3))), s),
+        inertial=_dot(_cross(k["com_f"] - q, vd.m_f * acc_f) + _cross(w, Hf_body), s),
+        gyroscopic=_dot(_cross(w, Hf_spin), s),
+        normal_load=-_dot(_cross(fc.point - q, nf[:, None] * nvec), s),
+        lateral_force=-_dot(_cross(fc.point - q, fy_f[:, None] * fc.lateral), s),
+        longitudinal_force=-_dot(_cross(fc.point - q, sf[:, None] * fc.forward), s),
+        aligning_moment=-mal_f * _dot(nvec, s),
+        twisting_moment=-mtw_f * _dot(nvec, s),
+        rolling_resistance=mrr_f * _dot(k["a_f"], s),
+    )
+    steer_eq = tau - sum(steer_parts.values())
+    spin_eq = _dot(_cross(fc.point - k["c_fw"], F_f) + M_f, k["a_f"])
+    drive_torque = -_dot(_cross(rc.point - k["c_rw"], F_r) + M_r, k["a_r"])
+
+    mg = vd.mass * vd.g
+    res = np.column_stack([
+        force / mg,
+        moment / (mg * vd.wheelbase),
+        steer_eq / (mg * vd.wheelbase),
+        spin_eq / (mg * vd.wheelbase),
+        fc.point[:, 2] / vd.wheelbase,
+    ])
+    details = dict(
+        kin=k, omega=omega, centre=centre, spin_f=spin_f, spin_r=spin_r,
+        slip_f=slip_f, slip_r=slip_r, camber_f=gam_f, camber_r=gam_r, fy_f=fy_f, fy_r=fy_r,
+        m_align_f=mal_f, m_twist_f=mtw_f, m_roll_f=mrr_f, m_align_r=mal_r, m_twist_r=mtw_r,
+        m_roll_r=mrr_r, F_f=F_f, F_r=F_r, M_f=M_f, M_r=M_r, acc_f=acc_f, acc_r=acc_r,
+        dHf=dHf, dHr=dHr, steer_parts=steer_parts, drive_torque=drive_torque,
+        force_residual=force, moment_residual=moment,
+    )
+    return res, details
+
+
+# --------------------------------------------------------------------------------------------
+# Newton on many turns at once
+# --------------------------------------------------------------------------------------------
+
+def _initial_guess(vd: VehicleData, R, V, d, phi=None):
+    n = R.shape[0]
+    x = np.zeros((n, N_UNKNOWNS))
+    phi0 = np.arctan(V ** 2 / (vd.g * R)) if phi is None else phi
+    # thick-tyre correction of the knife-edge roll (model.md limit check)
+    total_com = (vd.m_f * vd.c_f + vd.m_r * vd.c_r) / vd.mass
+    t = 0.5 * (vd.t_f + vd.t_r)
+    h = total_com[2]
+    if phi is None:
+        phi0 = phi0 + np.arcsin(np.clip(t * np.sin(phi0) / (h - t), -1, 1))
+    x[:, 1] = d * phi0
+    x[:, 2] = d * vd.wheelbase / R
+    w = vd.mass * vd.g
+    x[:, 4] = w * total_com[0] / vd.wheelbase
+    x[:, 5] = w - x[:, 4]
+    x[:, 6] = vd.tyre_r.rolling_resistance * x[:, 5]
+    x[:, 7] = -vd.tyre_f.rolling_resistance * x[:, 4]
+    return x
+
+
+@dataclass
+class _Batch:
+    x: np.ndarray
+    residual: np.ndarray
+    iterations: np.ndarray
+    converged: np.ndarray
+
+
+def _pack(x, V, free_speed):
+    """The Newton variable: x, with V in the roll slot when the speed is the unknown."""
+    z = x.copy()
+    if free_speed:
+        z[:, 1] = V
+    return z
+
+
+def _unpack(z, phi_fixed, V_fixed, d, free_speed):
+    x = z.copy()
+    if free_speed:
+        V = z[:, 1].copy()
+        x[:, 1] = d * phi_fixed
+    else:
+        V = V_fixed
+    return x, V
+
+
+def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter=40) -> _Batch:
+    """Solve many turns at once by damped Newton with a finite-difference Jacobian.
+
+    Exactly one of ``V`` (speed [m/s], arrays (n,)) or ``phi`` (into-turn roll [rad]) is given.
+    """
+    free_speed = V is None
+    R = np.asarray(R, dtype=float)
+    d = np.asarray(d, dtype=float)
+    if free_speed:
+        phi = np.asarray(phi, dtype=float)
+        V_guess = np.sqrt(vd.g * R * np.tan(np.abs(phi)))
+        x = _initial_guess(vd, R, V_guess, d, phi=phi) if x0 is None else x0.copy()
+        z = _pack(x, V_guess, True)
+    else:
+        V = np.asarray(V, dtype=float)
+        x = _initial_guess(vd, R, V, d) if x0 is None else x0.copy()
+        z = x
+
+    # variable scales for the difference steps
+    w = vd.mass * vd.g
+    scale = np.array([1.0, 1.0, 1.0, 1.0, w, w, w, w, w * vd.wheelbase])
+    if free_speed:
+        scale[1] = 10.0
+
+    def F(zz, mask):
+        xx, VV = _unpack(zz, phi[mask] if free_speed else None,
+                         None if free_speed else V[mask], d[mask], free_speed)
+        r, _ = evaluate(vd, xx, R[mask], VV, d[mask])
+        return r
+
+    n = R.shape[0]
+    iters = np.zeros(n, dtype=int)
+    active = np.ones(n, dtype=bool)
+    res = F(z, active)
+    norm = np.linalg.norm(res, axis=1)
+    ok = np.all(np.isfinite(res), axis=1)
+    for _ in range(max_iter):
+        active = ok & (norm > tol)
+        if not active.any():
+            break
+        idx = np.nonzero(active)[0]
+        za, ra = z[idx], res[idx]
+        h = 1e-7 * scale
+        J = np.empty((idx.size, N_UNKNOWNS, N_UNKNOWNS))
+        for j in range(N_UNKNOWNS):
+            zp, zm = za.copy(), za.copy()
+            zp[:, j] += h[j]
+            zm[:, j] -= h[j]
+            J[:, :, j] = (F(zp, active) - F(zm, active)) / (2 * h[j])
+        try:
+            step = np.linalg.solve(J, -ra[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            step = np.stack([np.linalg.lstsq(Ji, -ri, rcond=None)[0] for Ji, ri in zip(J, ra)])
+        # limit the attitude part of the step to keep Newton in the physical basin
+        ang = np.max(np.abs(step[:, :4]), axis=1)
+        lim = np.where(ang > 0.2, 0.2 / np.maximum(ang, 1e-300), 1.0)
+        step *= lim[:, None]
+        t = np.ones(idx.size)
+        na = norm[idx]
+        for _ls in range(12):
+            zt = za + t[:, None] * step
+            rt = F(zt, active)
+            nt = np.linalg.norm(rt, axis=1)
+            good = np.isfinite(nt) & (nt < na * (1 - 1e-4 * t) + 1e-14)
+            if good.all():
+                break
+            t = np.where(good, t, 0.5 * t)
+        zt = za + t[:, None] * step
+        rt = F(zt, active)
+        nt = np.linalg.norm(rt, axis=1)
+        bad = ~np.isfinite(nt)
+        z[idx] = np.where(bad[:, None], za, zt)
+        res[idx] = np.where(bad[:, None], ra, rt)
+        norm[idx] = np.where(bad, na, nt)
+        ok[idx] &= ~bad
+        iters[idx] += 1
+    x, Vout = _unpack(z, phi if free_speed else None, None if free_speed else V, d, free_speed)
+    conv = ok & (norm <= max(tol * 100, 1e-9))
+    return _Batch(np.column_stack([x, Vout]), norm, iters, conv)
+
+
+# --------------------------------------------------------------------------------------------
+# Results
+# --------------------------------------------------------------------------------------------
+
+STEERING_CLASSES = ("understeer", "neutral", "oversteer", "critical", "counter-steering")
+
+
+@dataclass(frozen=True)
+class SteadyResult:
+    """One steady turn. Angles [rad], forces [N], torques [N·m], SI throughout.
+
+    Angles, forces, slips and the steering torque are signed "into the turn". ``converged``
+    and ``residual`` say whether the equilibrium holds; ``feasible`` whether the tyres are on the
+    stable side of their force peak. ``warnings`` lists points outside the tyre data and the like.
+    """
+
+    bike: str
+    radius: float
+    speed: float
+    turn: str
+    roll: float
+    steer: float
+    kinematic_steer: float
+    pitch: float
+    yaw_offset: float
+    slip_front: float
+    slip_rear: float
+    camber_front: float
+    camber_rear: float
+    normal_load_front: float
+    normal_load_rear: float
+    lateral_force_front: float
+    lateral_force_rear: float
+    longitudinal_force_front: float
+    drive_force: float
+    drive_torque: float
+    steer_torque: float
+    steer_torque_parts: dict
+    yaw_rate: float
+    lateral_accel: float
+    com_radius: float
+    com_speed: float
+    steering_ratio: float
+    steering_class: str
+    converged: bool
+    residual: float
+    iterations: int
+    feasible: bool
+    limit: str | None = None
+    max_feasible_speed: float | None = None
+    warnings: tuple = ()
+    bodies: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def ok(self) -> bool:
+        """Converged and feasible."""
+        return self.converged and self.feasible
+
+    def message(self) -> str:
+        """A sentence on why the turn is not held, or '' when it is."""
+        if self.ok:
+            return ""
+        if not self.converged and self.limit is None:
+            return (f"no steady turn found at R = {self.radius:g} m, V = {self.speed:g} m/s "
+                    f"(Newton residual {self.residual:.2e})")
+        where = (f"the largest feasible speed at R = {self.radius:g} m is "
+                 f"{self.max_feasible_speed:.2f} m/s ({self.max_feasible_speed * 3.6:.1f} km/h)"
+                 if self.max_feasible_speed else "no feasible speed was found at this radius")
+        return (f"no steady turn at R = {self.radius:g} m, V = {self.speed:g} m/s: "
+                f"{self.limit}; {where}")
+
+
+def steering_ratio(details, i, R, d) -> tuple[float, str]:
+    """Steering ratio ξ = R_O/R_C and its class (Cossalter's convention).
+
+    R_O is the kinematic (no-slip) radius at the same roll and steer: the distance from the rear
+    contact to the intersection of the two wheels' lateral lines on the ground. It is negative
+    when that point lies on the other side of the vehicle than the turn centre.
+    """
+    k = details["kin"]
+    pr, lr = k["rc"].point[i, :2], k["rc"].lateral[i, :2]
+    pf, lf = k["fc"].point[i, :2], k["fc"].lateral[i, :2]
+    # pr + a lr = pf + b lf
+    A = np.column_stack([lr, -lf])
+    det = np.linalg.det(A)
+    wb = np.linalg.norm(pf - pr)
+    if abs(det) < 1e-12 * max(wb, 1e-9) / R * 1e3 or abs(det) < 1e-14:
+        return math.inf, "critical"
+    a, _ = np.linalg.solve(A, pf - pr)
+    # a > 0: intersection to the left of the rear wheel; into-turn sign with d
+    r_o = d * a
+    xi = r_o / R
+    if abs(xi - 1.0) < 1e-3:
+        cls = "neutral"
+    elif xi < 0:
+        cls = "counter-steering"
+    elif xi > 1:
+        cls = "oversteer"
+    else:
+        cls = "understeer"
+    return float(xi), cls
+
+
+def _kinematic_steer(details, i) -> float:
+    k = details["kin"]
+    fr, ff = k["rc"].forward[i], k["fc"].forward[i]
+    return math.atan2(fr[0] * ff[1] - fr[1] * ff[0], fr[0] * ff[0] + fr[1] * ff[1])
+
+
+def _feasibility(vd: VehicleData, x, details, i, d):
+    """Is each tyre on the stable side of its force peak? Returns (ok, limit text)."""
+    worst = None
+    for side, p, load, fx in (("front", vd.tyre_f, x[i, 4], x[i, 7]),
+                              ("rear", vd.tyre_r, x[i, 5], x[i, 6])):
+        slip = details[f"slip_{side[0]}"][i]
+        gamma = details[f"camber_{side[0]}"][i]
+        if load <= 0:
+            return False, f"the {side} tyre lifts off the ground (normal load {load:.0f} N)"
+        d0 = p.d4 * load / (1.0 + p.d7 * gamma ** 2)
+        if abs(fx) >= d0:
+            return False, f"the {side} tyre cannot transmit the longitudinal force {fx:.0f} N"
+        sgn = d
+        peak = float(tl.peak_slip(p, sgn * gamma, load, fx))
+        if sgn * slip > peak:
+            util = sgn * slip / peak if peak > 0 else math.inf
+            if worst is None or util > worst[0]:
+                worst = (util, f"the {side} tyre's lateral force is past its grip peak "
+                         f"(slip {math.degrees(abs(slip)):.2f} deg beyond the peak at "
+                         f"{math.degrees(peak):.2f} deg)")
+    if worst:
+        return False, worst[1]
+    return True, None
+
+
+def _roll_limit_text(phi):
+    return f"roll {math.degrees(phi):.1f} deg is beyond the tyre crown's reach"
+
+
+def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, warnings=()):
+    x = x_full[:, :N_UNKNOWNS]
+    V = x_full[i, N_UNKNOWNS]
+    di = float(d[i])
+    feasible, limit = (_feasibility(vd, x, details, i, di) if conv[i] else (False, None))
+    warn = list(warnings)
+    for side, p in (("front", vd.tyre_f), ("rear", vd.tyre_r)):
+        slip = details[f"slip_{side[0]}"][i]
+        if tl.outside_data(p, slip):
+            warn.append(f"{side} slip {math.degrees(abs(slip)):.2f} deg is outside the tyre data "
+                        f"(beyond lambda_max = {math.degrees(p.slip_max_rad):.2f} deg)")
+    parts = {k_: float(di * v[i]) for k_, v in details["steer_parts"].items()}
+    xi, cls = steering_ratio(details, i, float(R[i]), di) if conv[i] else (math.nan, "unknown")
+    k = details["kin"]
+    total_com = (vd.m_f * k["com_f"][i] + vd.m_r * k["com_r"][i]) / vd.mass
+    com_radius = float(np.linalg.norm((total_com - details["centre"][i])[:2]))
+    omega = float(details["omega"][i])
+    bodies = dict(
+        front=dict(mass=vd.m_f, com=k["com_f"][i], inertia=k["I_f"][i], spin=details["spin_f"][i],
+                   spin_inertia=vd.Iw_f, spin_axis=k["a_f"][i]),
+        rear=dict(mass=vd.m_r, com=k["com_r"][i], inertia=k["I_r"][i], spin=details["spin_r"][i],
+                  spin_inertia=vd.Iw_r, spin_axis=k["a_r"][i]),
+        contacts=dict(front=dict(point=k["fc"].point[i], force=details["F_f"][i],
+                                 moment=details["M_f"][i], wheel_centre=k["c_fw"][i]),
+                      rear=dict(point=k["rc"].point[i], force=details["F_r"][i],
+                                moment=details["M_r"][i], wheel_centre=k["c_rw"][i])),
+        centre=details["centre"][i], omega=omega, gravity=vd.g,
+        steer_axis=k["axis_w"][i], steer_axis_point=k["axis_pt"][i],
+    )
+    return SteadyResult(
+        bike=bike.name, radius=float(R[i]), speed=float(V), turn="left" if di > 0 else "right",
+        roll=di * x[i, 1], steer=di * x[i, 2], kinematic_steer=di * _kinematic_steer(details, i),
+        pitch=float(x[i, 3]), yaw_offset=di * x[i, 0],
+        slip_front=float(di * details["slip_f"][i]), slip_rear=float(di * details["slip_r"][i]),
+        camber_front=float(di * details["camber_f"][i]),
+        camber_rear=float(di * details["camber_r"][i]),
+        normal_load_front=float(x[i, 4]), normal_load_rear=float(x[i, 5]),
+        lateral_force_front=float(di * details["fy_f"][i]),
+        lateral_force_rear=float(di * details["fy_r"][i]),
+        longitudinal_force_front=float(x[i, 7]), drive_force=float(x[i, 6]),
+        drive_torque=float(details["drive_torque"][i]), steer_torque=float(di * x[i, 8]),
+        steer_torque_parts=parts, yaw_rate=abs(omega), lateral_accel=float(V) ** 2 / float(R[i]),
+        com_radius=com_radius, com_speed=abs(omega) * com_radius,
+        steering_ratio=xi, steering_class=cls, converged=bool(conv[i]),
+        residual=float(res_norm[i]), iterations=int(iters[i]), feasible=bool(feasible),
+        limit=limit, warnings=tuple(warn), bodies=bodies,
+    )
+
+
+def _direction(turn: str) -> float:
+    t = turn.lower()
+    if t not in ("left", "right"):
+        raise ValueError(f"turn must be 'left' or 'right', got {turn!r}")
+    return 1.0 if t == "left" else -1.0
+
+
+def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None):
+    """Solve many turns at once: arrays of radius [m] and speed [m/s] (or into-turn roll [rad]).
+
+    Returns ``(x_full (n, 10) with the speed last, residual norms, iterations, converged,
+    details)`` in internal signs: the fast path for maps. See :func:`solve_turn` for one turn.
+    """
+    vd = vd or VehicleData.from_bike(bike)
+    R = np.atleast_1d(np.asarray(radius, dtype=float))
+    d = np.full(R.shape, _direction(turn))
+    if speed is not None:
+        V = np.broadcast_to(np.asarray(speed, dtype=float), R.shape).copy()
+        b = newton(vd, R, d, V=V)
+    else:
+        phi = np.broadcast_to(np.asarray(roll, dtype=float), R.shape).copy()
+        b = newton(vd, R, d, phi=phi)
+    _, det = evaluate(vd, b.x[:, :N_UNKNOWNS], R, b.x[:, N_UNKNOWNS], d)
+    return b, det, R, d, vd
+
+
+def _check_inputs(radius, speed, roll):
+    if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
+        raise ValueError(f"radius must be a positive number of metres, got {radius!r}")
+    if (speed is None) == (roll is None):
+        raise ValueError("give exactly one of speed and roll")
+    if speed is not None and not (math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed must be a positive number of m/s, got {speed!r}")
+    if roll is not None and not (math.isfinite(roll) and 0 < roll < math.radians(80)):
+        raise ValueError(f"roll must be between 0 and 80 degrees, got {math.degrees(roll):g}")
+
+
+def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: float | None = None,
+               turn: str = "left", find_limit: bool = True) -> SteadyResult:
+    """Solve one steady turn.
+
+    Parameters
+    ----------
+    bike : Bike
+        The model (:func:`cornering.load_bike`).
+    radius : float
+        Path radius of the rear contact point [m].
+    speed : float, optional
+        Speed of the rear contact point [m/s].
+    roll : float, optional
+        Roll angle into the turn [rad], instead of the speed (the speed is then solved for).
+    turn : {"left", "right"}
+        Direction of the turn.
+    find_limit : bool
+        When the turn is not held, search the largest feasible speed at this radius.
+
+    Returns
+    -------
+    SteadyResult
+        Never a silent NaN: ``converged``, ``feasible``, ``limit`` and ``message()`` say why a
+        turn is not held.
+    """
+    _check_inputs(radius, speed, roll)
+    b, det, R, d, vd = solve_batch(bike, radius, speed=speed, roll=roll, turn=turn)
+    out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0)
+    if not out.ok:
+        limit = out.limit
+        v_target = out.speed if speed is not None else math.sqrt(
+            bike.gravity * radius * math.tan(roll))
+        vmax = max_feasible_speed(bike, radius, turn, v_hint=v_target, vd=vd) if find_limit \
+            else None
+        if limit is None:
+            limit = _diagnose(bike, vd, radius, turn, vmax, v_target)
+        out = _replace(out, limit=limit, max_feasible_speed=vmax)
+    return out
+
+
+def _replace(res: SteadyResult, **kw) -> SteadyResult:
+    from dataclasses import replace
+    return replace(res, **kw)
+
+
+def _feasible_at(bike, vd, radius, V, turn, x0=None):
+    R = np.array([float(radius)])
+    d = np.array([_direction(turn)])
+    b = newton(vd, R, d, V=np.array([float(V)]), x0=x0)
+    if not b.converged[0]:
+        return False, None, None
+    _, det = evaluate(vd, b.x[:, :N_UNKNOWNS], R, b.x[:, N_UNKNOWNS], d)
+    ok, limit = _feasibility(vd, b.x[:, :N_UNKNOWNS], det, 0, float(d[0]))
+    return ok, b.x[:, :N_UNKNOWNS], limit
+
+
+def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: float = 30.0,
+                       vd=None, rel_tol: float = 1e-3) -> float | None:
+    """Largest speed [m/s] at which a steady turn of this radius is held, by continuation.
+
+    Walks up from a slow, surely feasible speed with the previous solution as the initial guess,
+    then bisects the last step. Returns None when not even the slowest speed is feasible.
+    """
+    vd = vd or VehicleData.from_bike(bike)
+    v = min(0.3 * math.sqrt(bike.gravity * radius), v_hint)
+    ok, x, _ = _feasible_at(bike, vd, radius, v, turn)
+    if not ok:
+        return None
+    lo, x_lo = v, x
+    hi = None
+    step = 1.15
+    while hi is None:
+        v_next = lo * step
+        if v_next > 300:
+            return lo
+        ok, x, _ = _feasible_at(bike, vd, radius, v_next, turn, x0=x_lo)
+        if ok:
+            lo, x_lo = v_next, x
+        else:
+            hi = v_next
+    while (hi - lo) > rel_tol * lo:
+        mid = 0.5 * (lo + hi)
+        ok, x, _ = _feasible_at(bike, vd, radius, mid, turn, x0=x_lo)
+        if ok:
+            lo, x_lo = mid, x
+        else:
+            hi = mid
+    return lo
+
+
+def _diagnose(bike, vd, radius, turn, vmax, v_target):
+    """Name the limit when Newton found no solution: look just below the largest feasible speed."""
+    if vmax is None:
+        return "no steady turn exists even at low speed"
+    ok, x, _ = _feasible_at(bike, vd, radius, vmax, turn)
+    R = np.array([float(radius)])
+    d = np.array([_direction(turn)])
+    _, det = evaluate(vd, x, R, np.array([vmax]), d)
+    utils = []
+    for side, p, load, fx in (("front", vd.tyre_f, x[0, 4], x[0, 7]),
+                              ("rear", vd.tyre_r, x[0, 5], x[0, 6])):
+        slip = abs(det[f"slip_{side[0]}"][0])
+        gam = abs(det[f"camber_{side[0]}"][0])
+        utils.append((slip / float(tl.peak_slip(p, gam, load, fx)), side))
+    side = max(utils)[1]
+    return (f"the {side} tyre's lateral grip is exhausted (the {side} slip reaches its force peak "
+            f"first as speed rises)")
