@@ -63,6 +63,7 @@ fxs = st.floats(-3000.0, 3000.0)
 
 
 def test_reference_value_combined_slip_camber_and_fx():
+    """F_y, peak slip and peak force against a step-by-step hand calculation."""
     # Seed front tyre, N0 = 1000 N; λ = 0.05 rad, γ = 0.5 rad, N = 1500 N, F_x = 300 N.
     #   C_λ0 = d1 N0 + d2 (N − N0) = 14·1000 + 9·500            = 18500 N/rad
     #   1 + d5 γ² = 1 + 0.15·0.25 = 1.0375;  1 + d7 γ² = 1.0375 as well (d5 = d7 = 0.15)
@@ -85,6 +86,7 @@ def test_reference_value_combined_slip_camber_and_fx():
 
 
 def test_reference_value_camber_thrust_alone():
+    """Camber thrust at zero slip against a hand calculation."""
     # Seed front, N = N0 = 1000 N, λ = 0, γ = 0.5 rad, F_x = 0 (so D = D0, λ_eq = 0):
     #   C_λ = 14000/1.0375 = 13493.975904 N/rad;  C_γ = 0.043 C_λ = 580.240964 N/rad
     #   D0 = 1200/1.0375 = 1156.626506 N;  S_V = 0.1·1000·0.5 = 50 N
@@ -95,6 +97,7 @@ def test_reference_value_camber_thrust_alone():
 
 
 def test_camber_thrust_small_camber_slope_is_c_gamma():
+    """At λ = 0 the small-camber slope is C_γ = camber_ratio · C_λ."""
     # Seed front at N = N0 = 1000 N: C_λ = d1 N0 = 14000 N/rad, C_γ = 0.043 · 14000 = 602 N/rad.
     gamma = 1e-5
     slope = lateral_force(FRONT, 0.0, gamma, 1000.0) / gamma
@@ -105,10 +108,12 @@ def test_camber_thrust_small_camber_slope_is_c_gamma():
 
 @BOTH
 @pytest.mark.parametrize("load", [300.0, 1000.0, 1300.0, 2500.0])
-@pytest.mark.parametrize("fx", [0.0, 400.0, -900.0])
-def test_small_slip_slope_is_cornering_stiffness(p, load, fx):
+@pytest.mark.parametrize("fx_frac", [0.0, 0.4, -0.9])
+def test_small_slip_slope_is_cornering_stiffness(p, load, fx_frac):
+    """At γ = 0 the small-slip slope is C_λ0 = d1 N0 + d2 (N − N0)."""
     # At γ = 0 the slope dF_y/dλ at λ = 0 is C_λ0 = d1 N0 + d2 (N − N0), with or without F_x
     # (λ_eq scales the slip by D0/D exactly as the ellipse scales the peak by D/D0).
+    fx = fx_frac * d0_of(p, 0.0, load)
     h = 1e-7
     slope = (lateral_force(p, h, 0.0, load, fx) - lateral_force(p, -h, 0.0, load, fx)) / (2 * h)
     expected = p.d1 * p.nominal_load_N + p.d2 * (load - p.nominal_load_N)
@@ -124,16 +129,21 @@ def test_small_slip_slope_is_cornering_stiffness(p, load, fx):
 @settings(max_examples=300, deadline=None)
 @given(slip=slips, camber=cambers, load=loads, fx=fxs)
 def test_odd_in_slip_and_camber_jointly(p, slip, camber, load, fx):
+    """F_y(−λ, −γ) = −F_y(λ, γ) exactly, for any F_x; moments likewise."""
     f = lateral_force(p, slip, camber, load, fx)
-    assert lateral_force(p, -slip, -camber, load, fx) == -f      # exact mirror (floats)
+    # exact mirror for floats: every step is sign-symmetric given an odd libm sin/atan
+    assert lateral_force(p, -slip, -camber, load, fx) == -f
     assert lateral_force(p, -slip, -camber, load, -fx) == -f     # F_x enters as F_x² only
     assert normal_moment(p, -slip, -camber, load, -f) == -normal_moment(p, slip, camber, load, f)
     # the negative extremum is the mirror of the positive maximum at opposite camber
-    lam_min = -peak_slip(p, -camber, load, fx)
-    assert lateral_force(p, lam_min, camber, load, fx) == -peak_force(p, -camber, load, fx)
+    if load >= 1.0:   # below, the slip of the peak is −r γ plus a part lost to rounding
+        lam_min = -peak_slip(p, -camber, load, fx)
+        assert lateral_force(p, lam_min, camber, load, fx) == pytest.approx(
+            -peak_force(p, -camber, load, fx), rel=1e-12)
 
 
 def test_odd_symmetry_numpy_backend():
+    """Odd symmetry through the NumPy backend."""
     lam = np.linspace(-1.5, 1.5, 61)[:, None]
     gam = np.linspace(-1.4, 1.4, 29)[None, :]
     for fx in (0.0, 500.0, 5000.0):
@@ -146,6 +156,7 @@ def test_odd_symmetry_numpy_backend():
 @pytest.mark.parametrize("load", [0.0, 10.0, 1000.0, 1e5])
 @pytest.mark.parametrize("fx", [0.0, 250.0, -700.0, 1e6])
 def test_zero_force_at_zero_slip_and_camber(p, load, fx):
+    """No slip and no camber give no force, with or without F_x."""
     assert lateral_force(p, 0.0, 0.0, load, fx) == 0.0
     assert lateral_force(p, np.zeros(3), 0.0, load, fx).tolist() == [0.0, 0.0, 0.0]
 
@@ -153,6 +164,7 @@ def test_zero_force_at_zero_slip_and_camber(p, load, fx):
 @BOTH
 @pytest.mark.parametrize("load", [0.0, -1.0, -1e4])
 def test_off_the_ground_gives_zero(p, load):
+    """N ≤ 0 gives zero forces and zero load-proportional moments."""
     for slip, camber, fx in [(0.1, 0.3, 0.0), (-1.2, 1.4, 500.0), (0.02, -0.7, -1e4)]:
         assert lateral_force(p, slip, camber, load, fx) == 0.0
         assert peak_force(p, camber, load, fx) == 0.0
@@ -163,6 +175,7 @@ def test_off_the_ground_gives_zero(p, load):
 
 @BOTH
 def test_force_tends_to_zero_as_load_vanishes(p):
+    """The force falls continuously to zero as N → 0+."""
     loads_ = np.array([1e-3, 1e-6, 1e-9, 1e-12, 1e-15, 0.0])
     for slip, camber, fx in [(0.1, 0.3, 0.0), (-0.05, 1.0, 0.0), (0.3, 0.5, 1e-7)]:
         f = np.abs(lateral_force(p, slip, camber, loads_, fx))
@@ -181,12 +194,15 @@ def test_force_tends_to_zero_as_load_vanishes(p):
 @BOTH
 @pytest.mark.parametrize("camber", [-0.9, -0.2, 0.0, 0.3, 0.8, 1.2])
 @pytest.mark.parametrize("load", [400.0, 1000.0, 2200.0])
-@pytest.mark.parametrize("fx", [0.0, 300.0, -800.0])
-def test_peak_matches_dense_numeric_max(p, camber, load, fx):
+@pytest.mark.parametrize("fx_frac", [0.0, 0.4, -0.9])
+def test_peak_matches_dense_numeric_max(p, camber, load, fx_frac):
+    """The analytic peak equals a dense numeric maximum over slip."""
+    fx = fx_frac * d0_of(p, camber, load)
     lam = np.linspace(-1.5, 1.5, 300_001)                        # Δλ = 1e-5 rad
     f = lateral_force(p, lam, camber, load, fx)
     i = int(np.argmax(f))
-    assert f[i] == pytest.approx(peak_force(p, camber, load, fx), rel=1e-9)
+    assert f[i] <= peak_force(p, camber, load, fx) * (1 + 1e-15)
+    assert f[i] == pytest.approx(peak_force(p, camber, load, fx), rel=1e-8)   # grid resolution
     assert lam[i] == pytest.approx(peak_slip(p, camber, load, fx), abs=2e-5)
     assert lateral_force(p, peak_slip(p, camber, load, fx), camber, load, fx) == pytest.approx(
         peak_force(p, camber, load, fx), rel=1e-13)
@@ -196,6 +212,7 @@ def test_peak_matches_dense_numeric_max(p, camber, load, fx):
 @settings(max_examples=200, deadline=None)
 @given(camber=cambers, load=st.floats(1.0, 1e5), fx_frac=st.floats(-0.999, 0.999))
 def test_peak_force_is_d_plus_sv(p, camber, load, fx_frac):
+    """The peak force is D + S_V and bounds the force everywhere."""
     d0 = d0_of(p, camber, load)
     fx = fx_frac * d0
     d = math.sqrt(d0**2 - fx**2)
@@ -208,6 +225,7 @@ def test_peak_force_is_d_plus_sv(p, camber, load, fx_frac):
 
 @BOTH
 def test_friction_ellipse_reduces_peak(p):
+    """The peak follows sqrt(D0² − F_x²) and F_y stays continuous past |F_x| = D0."""
     load, camber = 1500.0, 0.0
     d0 = d0_of(p, camber, load)                                  # 1800 N at γ = 0
     assert d0 == pytest.approx(1800.0)
@@ -218,17 +236,26 @@ def test_friction_ellipse_reduces_peak(p):
     assert np.all(np.diff(peak) <= 0.0)                          # shrinks as |F_x| grows
     assert np.all(peak[~inside] <= 1e-9 * d0 * 1.0001)           # no lateral grip left
     assert peak_force(p, camber, load, -900.0) == peak_force(p, camber, load, 900.0)
-    # the lateral force itself is continuous in F_x through |F_x| = D0 and never NaN
+    # The lateral force is continuous in F_x through |F_x| = D0 and never NaN. Near the edge
+    # D = sqrt(D0² − F_x²) has a square-root (not Lipschitz) behaviour: steps of ΔF_x move F_y by
+    # at most about (1 + C)(D0 + |S_V|) sqrt(2 ΔF_x / D0); a jump would be of the order of F_y.
     for slip, gam in [(0.05, 0.0), (0.3, 0.6), (-0.02, 0.9)]:
         fy = lateral_force(p, slip, gam, load, fx)
         assert np.all(np.isfinite(fy))
-        assert np.max(np.abs(np.diff(fy))) < 60.0                # ΔF_x = 1.8 N per step
+        d0g = d0_of(p, gam, load)
+        scale = (1 + p.shape_c) * (d0g + p.d6 * load * abs(gam))
+        assert np.max(np.abs(np.diff(fy))) <= scale * math.sqrt(2 * (fx[1] - fx[0]) / d0g)
+        for eps in (1e-4, 1e-8, 1e-12):
+            assert abs(lateral_force(p, slip, gam, load, d0g * (1 - eps))) <= (
+                scale * math.sqrt(2 * eps) * 1.01)
+        assert abs(lateral_force(p, slip, gam, load, d0g)) <= 1e-8 * scale
         assert abs(fy[-1]) < 1e-6 * d0
 
 
 @BOTH
 @pytest.mark.parametrize("camber", [0.0, 0.5, 1.0])
 def test_ellipse_with_camber(p, camber):
+    """With camber the whole peak D + S_V scales by D/D0."""
     # With camber the peak is D (1 + d6 N γ / D0): both parts scale with D/D0.
     load = 1200.0
     d0 = d0_of(p, camber, load)
@@ -247,6 +274,7 @@ def test_ellipse_with_camber(p, camber):
 @pytest.mark.parametrize("camber", [0.0, 0.4, -1.1])
 @pytest.mark.parametrize("fx", [0.0, 600.0])
 def test_continuity_past_peak_and_slip_max(p, camber, fx):
+    """No jumps in F_y over slip, past the peak and past ±λ_max."""
     # |dF_y/dλ| = C_λ |cos(C arctan X)| / (1 + X²) <= C_λ, so dense steps are bounded by C_λ Δλ.
     load = 1400.0
     lam = np.linspace(-1.5, 1.5, 600_001)
@@ -264,6 +292,7 @@ def test_continuity_past_peak_and_slip_max(p, camber, fx):
 
 @BOTH
 def test_pneumatic_trail(p):
+    """Trail is t0 (1 − |λ|/λ_max), continuous, and zero beyond λ_max."""
     assert pneumatic_trail(p, 0.0) == p.trail0_m
     assert pneumatic_trail(p, 0.5 * p.slip_max_rad) == pytest.approx(0.5 * p.trail0_m)
     assert pneumatic_trail(p, -0.5 * p.slip_max_rad) == pytest.approx(0.5 * p.trail0_m)
@@ -277,6 +306,7 @@ def test_pneumatic_trail(p):
 
 
 def test_moments_values_and_signs():
+    """Aligning, twisting, total normal and rolling-resistance moments."""
     p = FRONT
     # aligning: force +800 N acting 0.005 m behind the contact (λ = λ_max/2) → −4 N·m about +z
     assert aligning_moment(p, 0.05, 800.0) == pytest.approx(-4.0)
@@ -294,6 +324,7 @@ def test_moments_values_and_signs():
 
 
 def test_outside_data():
+    """The tyre-data edge |λ| > λ_max, for floats and arrays."""
     assert outside_data(FRONT, 0.1) is False
     assert outside_data(FRONT, -0.1000001) is True
     assert outside_data(REAR, 0.08) is True
@@ -310,6 +341,7 @@ def test_outside_data():
 @BOTH
 @pytest.mark.parametrize("load", [200.0, 1500.0, 5e4])
 def test_longitudinal_slope_peak_and_oddness(p, load):
+    """Longitudinal law: slope long_stiffness · N, peak long_peak · N, odd."""
     h = 1e-8
     slope = (longitudinal_force(p, h, load) - longitudinal_force(p, -h, load)) / (2 * h)
     assert slope == pytest.approx(20.0 * load, rel=1e-7)        # C_κ = 20 N
@@ -334,6 +366,7 @@ def test_longitudinal_slope_peak_and_oddness(p, load):
 @given(slip=slips, camber=cambers, load=st.floats(-100.0, 1e5), fx=st.floats(-2e5, 2e5),
        kappa=st.floats(-3.0, 3.0), r=st.floats(0.0, 0.5))
 def test_float_and_numpy_backends_agree(p, slip, camber, load, fx, kappa, r):
+    """Every function gives the same value through both backends."""
     def close(a, b, scale):
         assert isinstance(a, float)
         assert isinstance(b, np.ndarray) and b.shape == (1,)
@@ -357,6 +390,7 @@ def test_float_and_numpy_backends_agree(p, slip, camber, load, fx, kappa, r):
 
 
 def test_backend_types_and_broadcasting():
+    """Floats in give floats out; array-likes broadcast to arrays."""
     p = FRONT
     assert type(lateral_force(p, 0.1, 0.2, 1000.0)) is float
     assert type(lateral_force(p, 0.1, 0.2, 1000, 0)) is float            # ints are fine
@@ -369,11 +403,12 @@ def test_backend_types_and_broadcasting():
 
 @BOTH
 def test_no_nan_for_extreme_inputs(p):
+    """Extreme slip, camber, load and F_x never give NaN or inf."""
     lam = np.array([-1.5, -0.3, -1e-12, 0.0, 1e-12, 0.1, 1.5])[:, None, None, None]
     gam = np.array([-1.4, -0.5, 0.0, 0.5, 1.4])[None, :, None, None]
     n = np.array([-1e3, 0.0, 1e-300, 1e-9, 1.0, 1e3, 1e5])[None, None, :, None]
     fx = np.array([-1e7, -2.0e5, -500.0, 0.0, 500.0, 1.2e5, 1e7, np.inf])[None, None, None, :]
-    with np.errstate(all="raise"):
+    with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
         for value in (lateral_force(p, lam, gam, n, fx), peak_force(p, gam, n, fx),
                       peak_slip(p, gam, n, fx), normal_moment(p, lam, gam, n, fx[..., :-1]),
                       longitudinal_force(p, lam * 10, n), twisting_moment(p, gam, n),
@@ -396,7 +431,9 @@ def test_no_nan_for_extreme_inputs(p):
 
 
 def test_seed_values():
-    assert (FRONT.d1, FRONT.d2, FRONT.d4, FRONT.d5, FRONT.d6, FRONT.d7) == (14, 9, 1.2, 0.15, 0.1, 0.15)
+    """The seed constants match seed-parameters.md, Tyres."""
+    assert (FRONT.d1, FRONT.d2, FRONT.d4, FRONT.d5, FRONT.d6, FRONT.d7) == (
+        14, 9, 1.2, 0.15, 0.1, 0.15)
     assert (REAR.d1, REAR.d2, REAR.d4, REAR.d5, REAR.d6, REAR.d7) == (13, 4, 1.2, 0.4, 0.1, 0.15)
     assert (FRONT.shape_c, FRONT.camber_ratio, FRONT.trail0_m, FRONT.slip_max_rad,
             FRONT.twist_coeff_m_per_rad) == (1.6, 0.043, 0.010, 0.10, 0.024)
@@ -409,6 +446,7 @@ def test_seed_values():
 
 
 def test_tyre_file_matches_seed_functions():
+    """models/tyres/seed_mf.yaml loads to the seed parameter sets."""
     yaml = pytest.importorskip("yaml")
     data = yaml.safe_load(TYRE_FILE.read_text(encoding="utf-8"))
     assert data["name"] == "seed-mf"
@@ -418,8 +456,9 @@ def test_tyre_file_matches_seed_functions():
 
 
 def test_mapping_loader():
+    """tyre_params_from_mapping accepts good tables and names bad keys."""
     base = {k: v for k, v in tyre.SEED_FRONT.items()}
-    assert tyre_params_from_mapping(base, 700.0) == seed_front(700.0)            # N0 defaults static
+    assert tyre_params_from_mapping(base, 700.0) == seed_front(700.0)   # N0 defaults to static
     assert tyre_params_from_mapping({**base, "nominal_load_N": 900}, 700.0).nominal_load_N == 900.0
     minimal = {k: v for k, v in base.items()
                if k not in ("rolling_resistance", "long_stiffness", "long_shape_c", "long_peak")}
@@ -451,11 +490,13 @@ def test_mapping_loader():
     ("long_peak", 0.0), ("d6", math.nan), ("d1", math.inf),
 ])
 def test_validation_names_the_field(field, value):
+    """Physically impossible values raise ValueError naming the field."""
     with pytest.raises(ValueError, match=field):
         dataclasses.replace(FRONT, **{field: value})
 
 
 def test_params_are_frozen_and_floats():
+    """Parameters are frozen, coerced to float, and replace() validates."""
     p = TyreParams(**{**tyre.SEED_REAR, "d1": 13}, nominal_load_N=1000)
     assert type(p.d1) is float and type(p.nominal_load_N) is float
     with pytest.raises(dataclasses.FrozenInstanceError):

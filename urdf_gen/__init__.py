@@ -1,0 +1,5 @@
+"""URDF generation from the bike models (depends on :mod:`cornering.params` only, never pybullet)."""
+
+from .generate import JOINT_NAMES, LINK_NAMES, build_urdf, write_urdf
+
+__all__ = ["build_urdf", "write_urdf", "LINK_NAMES", "JOINT_NAMES"]

@@ -1,0 +1,25 @@
+"""cornering: motorcycle steady-state cornering, computed twice and cross-checked.
+
+The analytic side (:mod:`cornering.steady`) solves the nonlinear equilibrium of a steady turn;
+the multibody side (:mod:`cornering.simulation`) integrates the same bike in pybullet with a
+closed-loop rider. Both share only the parameter loading (:mod:`cornering.params`), the tyre law
+(:mod:`cornering.tyre`) and the torus contact geometry (:mod:`cornering.contact`).
+
+Quick use (SI units in and out)::
+
+    import cornering as cg
+    bike = cg.load_bike("venox")
+    turn = cg.solve(bike, radius=50, speed=20)
+    run = cg.simulate(bike, radius=50, speed=20)
+    checks = cg.compare(run, turn)
+"""
+
+from .api import (compare, describe_bike, format_comparison, format_steady, load_bike,
+                  simulate, solve, write_maps)
+from .params import Bike, ModelError, known_bikes
+from .steady import SteadyResult
+
+__version__ = "0.1.0"
+__all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "describe_bike",
+           "format_steady", "format_comparison", "known_bikes", "Bike", "ModelError",
+           "SteadyResult"]

@@ -49,11 +49,14 @@ IDX = dict(psi=0, phi=1, delta=2, mu=3, nf=4, nr=5, sr=6, sf=7, tau=8)
 
 
 def _cross(a, b):
-    return np.cross(a, b)
+    """Cross product along the last axis; faster than np.cross for (n, 3) arrays."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def _dot(a, b):
-    return np.sum(a * b, axis=-1)
+    return np.einsum("...i,...i->...", a, b)
 
 
 def _rot_x(a):
@@ -235,7 +238,8 @@ def evaluate(vd: VehicleData, x, R, V, d):
         longitudinal_force=-_dot(_cross(fc.point - q, sf[:, None] * fc.forward), s),
         aligning_moment=-mal_f * _dot(nvec, s),
         twisting_moment=-mtw_f * _dot(nvec, s),
-        rolling_resistance=mrr_f * _dot(k["a_f"], s),
+        # rolling resistance acts about the front axle, which is normal to the steering axis:
+        # it has no part in the steering torque
     )
     steer_eq = tau - sum(steer_parts.values())
     spin_eq = _dot(_cross(fc.point - k["c_fw"], F_f) + M_f, k["a_f"])
@@ -310,7 +314,7 @@ def _unpack(z, phi_fixed, V_fixed, d, free_speed):
     return x, V
 
 
-def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter=40) -> _Batch:
+def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter=30) -> _Batch:
     """Solve many turns at once by damped Newton with a finite-difference Jacobian.
 
     Exactly one of ``V`` (speed [m/s], arrays (n,)) or ``phi`` (into-turn roll [rad]) is given.
@@ -346,6 +350,7 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter
     res = F(z, active)
     norm = np.linalg.norm(res, axis=1)
     ok = np.all(np.isfinite(res), axis=1)
+    history = []
     for _ in range(max_iter):
         active = ok & (norm > tol)
         if not active.any():
@@ -355,10 +360,9 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter
         h = 1e-7 * scale
         J = np.empty((idx.size, N_UNKNOWNS, N_UNKNOWNS))
         for j in range(N_UNKNOWNS):
-            zp, zm = za.copy(), za.copy()
+            zp = za.copy()
             zp[:, j] += h[j]
-            zm[:, j] -= h[j]
-            J[:, :, j] = (F(zp, active) - F(zm, active)) / (2 * h[j])
+            J[:, :, j] = (F(zp, active) - ra) / h[j]
         try:
             step = np.linalg.solve(J, -ra[..., None])[..., 0]
         except np.linalg.LinAlgError:
@@ -386,6 +390,11 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter
         norm[idx] = np.where(bad, na, nt)
         ok[idx] &= ~bad
         iters[idx] += 1
+        # give up on turns that stall (no steady solution nearby): residual not halving in 4 steps
+        history.append(norm.copy())
+        if len(history) > 4:
+            stalled = active & (norm > 0.5 * history[-5]) & (norm > 1e-6)
+            ok &= ~stalled
     x, Vout = _unpack(z, phi if free_speed else None, None if free_speed else V, d, free_speed)
     conv = ok & (norm <= max(tol * 100, 1e-9))
     return _Batch(np.column_stack([x, Vout]), norm, iters, conv)

@@ -11,8 +11,8 @@ Every function works in the tyre's local frame: x forward along the wheel headin
 plane, z along the road normal (up, away from the road), y = z × x (to the left). In a left turn,
 with the turn centre on +y:
 
-* slip angle λ [rad] is positive when the contact point's carcass velocity points to the right of the
-  heading (−y side), so that the force it produces points to +y, toward the turn centre;
+* slip angle λ [rad] is positive when the contact point's carcass velocity points to the right of
+  the heading (−y side), so that the force it produces points to +y, toward the turn centre;
 * camber γ [rad] is positive when the top of the wheel leans toward +y (leaning into the turn);
 * lateral force F_y [N] is positive along +y; longitudinal force F_x [N] positive forward (driving);
 * moments about the road normal [N·m] are positive counter-clockwise seen from above (about +z).
@@ -44,17 +44,17 @@ Numerical guards (all continuous, none active in the normal operating range):
 * N ≤ 0 (tyre off the ground) is treated as N = 0: every force and load-proportional moment is
   exactly zero there, and tends to zero continuously as N → 0+.
 * D0 is floored at ``_D0_FLOOR_N`` only where it appears as a divisor.
-* The ellipse ratio e is floored at ``ELLIPSE_FLOOR``: when |F_x| ≥ D0 there is no lateral grip left,
-  D → ``ELLIPSE_FLOOR``·D0 and F_y → 0 continuously, never NaN.
-* C_λ0 is floored at ``_STIFFNESS_FLOOR_N_PER_RAD``; this can only bite for d2 < 0 at loads where the
-  linear stiffness law would turn negative.
+* The ellipse ratio e is floored at ``ELLIPSE_FLOOR``: when |F_x| ≥ D0 there is no lateral grip
+  left, D → ``ELLIPSE_FLOOR``·D0 and F_y → 0 continuously, never NaN.
+* C_λ0 is floored at ``_STIFFNESS_FLOOR_N_PER_RAD``; this can only bite for d2 < 0 at loads where
+  the linear stiffness law would turn negative.
 
 Backends
 --------
-Every function accepts plain Python numbers (evaluated with :mod:`math`, a few microseconds per call,
-for the simulation's per-step use) or array-likes (evaluated with NumPy, broadcasting, returning
-arrays). The formulas are written once, in private ``_..._impl`` functions taking the math backend as
-an argument; the public functions only pick the backend from the input types.
+Every function accepts plain Python numbers (evaluated with :mod:`math`, about a microsecond per
+call, for the simulation's per-step use) or array-likes (evaluated with NumPy, broadcasting,
+returning arrays). The formulas are written once, in private ``_..._impl`` functions taking the
+math backend as an argument; the public functions only pick the backend from the input types.
 """
 
 from __future__ import annotations
@@ -112,8 +112,8 @@ STATIC_LOAD = "static"
 class TyreParams:
     """Parameters of one tyre's force law (SI units throughout).
 
-    Immutable; derive variants with :func:`dataclasses.replace`. The constructor converts every value
-    to ``float`` and calls :meth:`validate`.
+    Immutable; derive variants with :func:`dataclasses.replace`. The constructor converts every
+    value to ``float`` and calls :meth:`validate`.
 
     Parameters
     ----------
@@ -216,7 +216,8 @@ class TyreParams:
         )
         for name, ok, condition in checks:
             if not ok:
-                raise ValueError(f"tyre parameter {name!r} {condition}; got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"tyre parameter {name!r} {condition}; got {getattr(self, name)!r}")
 
 
 #: The seed's front tyre (thesis Table 2-1 and tyre properties), without the nominal load.
@@ -235,12 +236,12 @@ SEED_REAR: Mapping[str, float] = MappingProxyType({
 
 
 def seed_front(nominal_load_N: float) -> TyreParams:
-    """Return the seed's front tyre with the given nominal load N0 [N] (normally its static load)."""
+    """Return the seed's front tyre with nominal load N0 [N] (normally its static load)."""
     return TyreParams(**SEED_FRONT, nominal_load_N=nominal_load_N)
 
 
 def seed_rear(nominal_load_N: float) -> TyreParams:
-    """Return the seed's rear tyre with the given nominal load N0 [N] (normally its static load)."""
+    """Return the seed's rear tyre with nominal load N0 [N] (normally its static load)."""
     return TyreParams(**SEED_REAR, nominal_load_N=nominal_load_N)
 
 
@@ -258,8 +259,8 @@ def tyre_params_from_mapping(mapping: Mapping[str, Any],
     mapping : Mapping
         Keys are the :class:`TyreParams` field names. ``d1`` ... ``twist_coeff_m_per_rad`` are
         required; ``rolling_resistance`` and the ``long_*`` keys fall back to the class defaults.
-        ``nominal_load_N`` is a number [N] or the string ``"static"`` (also the default when absent),
-        meaning "use the argument ``nominal_load_N``". Unknown keys are rejected.
+        ``nominal_load_N`` is a number [N] or the string ``"static"`` (also the default when
+        absent), meaning "use the argument ``nominal_load_N``". Unknown keys are rejected.
     nominal_load_N : float, optional
         The tyre's static load [N], used where the mapping says ``"static"``.
 
@@ -387,8 +388,8 @@ def lateral_force(p: TyreParams, slip, camber, load, fx=0.0):
 def peak_slip(p: TyreParams, camber, load, fx=0.0):
     """Slip angle at which F_y reaches its positive maximum.
 
-    Analytic: where B (λ_eq + S_H) = tan(π / (2C)), i.e. C arctan(·) = π/2. For larger slip the force
-    falls ("beyond grip"). With N ≤ 0 or |F_x| ≥ D0 it tends continuously to −(C_γ/C_λ) γ.
+    Analytic: where B (λ_eq + S_H) = tan(π / (2C)), i.e. C arctan(·) = π/2. For larger slip the
+    force falls ("beyond grip"). With N ≤ 0 or |F_x| ≥ D0 it tends continuously to −(C_γ/C_λ) γ.
 
     Parameters
     ----------
@@ -576,8 +577,9 @@ def _longitudinal_impl(p: TyreParams, kappa, load, m):
 def longitudinal_force(p: TyreParams, kappa, load):
     """Longitudinal tyre force F_x = D_x sin(C_x arctan(B_x κ)) [N].
 
-    D_x = long_peak · N, C_x = long_shape_c, and B_x = long_stiffness / (C_x long_peak), so the slope
-    at κ = 0 is long_stiffness · N. Odd in κ; zero for N ≤ 0. Not in the seed: our documented law.
+    D_x = long_peak · N, C_x = long_shape_c, and B_x = long_stiffness / (C_x long_peak), so the
+    slope at κ = 0 is long_stiffness · N. Odd in κ; zero for N ≤ 0. Not in the seed: our documented
+    law.
 
     Parameters
     ----------
@@ -602,8 +604,8 @@ def longitudinal_force(p: TyreParams, kappa, load):
 def rolling_resistance_moment(p: TyreParams, load, rolling_radius):
     """Magnitude of the rolling-resistance moment f_w · N · r_roll about the axle [N·m].
 
-    The caller applies it opposing the wheel's spin: it is the normal force acting f_w · r_roll ahead
-    of the contact point.
+    The caller applies it opposing the wheel's spin: it is the normal force acting f_w · r_roll
+    ahead of the contact point.
 
     Parameters
     ----------

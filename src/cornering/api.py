@@ -1,0 +1,328 @@
+"""The Python API: one call for everything the CLI does.
+
+>>> import cornering as cg
+>>> bike = cg.load_bike("venox")
+>>> res = cg.solve(bike, radius=50, speed=20)          # SI in: m, m/s
+>>> round(res.roll * 180 / 3.141592653589793, 2)      # SI out: rad
+43.54
+
+``simulate`` runs pybullet (imported lazily), ``compare`` checks a run against the solver,
+``write_maps`` computes and plots the cornering maps. Results are plain dataclasses with SI
+values; :mod:`cornering.report` turns them into unit-suffixed records.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from . import params as _params
+from .compare import COMPARED, TOLERANCES, compare_states, solver_state
+from .report import (QUANTITIES, atomic_write_text, csv_text, state_record, steady_record,
+                     to_json, write_csv)
+from .steady import SteadyResult, solve_turn
+
+DEG = 180.0 / math.pi
+
+
+def load_bike(name_or_path) -> _params.Bike:
+    """Load a bike by name or alias (case-insensitive), or from a YAML file path."""
+    return _params.load_bike(name_or_path)
+
+
+def solve(bike, radius: float, speed: float | None = None, roll_deg: float | None = None,
+          turn: str = "left", roll: float | None = None) -> SteadyResult:
+    """Solve one steady turn: radius [m] and either speed [m/s] or roll (``roll_deg`` or rad).
+
+    ``bike`` may be a :class:`Bike` or a name. See :func:`cornering.steady.solve_turn`.
+    """
+    if not isinstance(bike, _params.Bike):
+        bike = load_bike(bike)
+    if roll_deg is not None:
+        roll = math.radians(roll_deg)
+    return solve_turn(bike, float(radius), speed=None if speed is None else float(speed),
+                      roll=roll, turn=turn)
+
+
+def simulate(bike, radius: float, speed: float, turn: str = "left", dt: float = 0.0005,
+             duration: float = 60.0, init: str = "guess", separate_rider: bool = False,
+             gui: bool = False, progress=None, **config):
+    """Closed-loop pybullet run of a constant-radius turn; returns a ``SimResult``.
+
+    The controller never sees the solver's answer (unless ``init="analytic"`` is asked for,
+    which only sets the initial pose).
+    """
+    from .simulation import SimConfig, simulate_turn
+    if not isinstance(bike, _params.Bike):
+        bike = load_bike(bike)
+    cfg = SimConfig(dt=dt, duration=duration, init=init, separate_rider=separate_rider,
+                    gui=gui, **config)
+    return simulate_turn(bike, float(radius), float(speed), turn=turn, config=cfg,
+                         progress=progress)
+
+
+def compare(run, analytic: SteadyResult, tolerances: dict | None = None) -> list:
+    """Quantity-by-quantity checks of a run's settled state against the solver."""
+    return compare_states(run.state or {}, solver_state(analytic), tolerances)
+
+
+def write_maps(bike, outdir, n_radius: int = 60, n_speed: int = 60, turn: str = "left",
+               progress=None) -> list:
+    """Compute the cornering maps and write ``map.csv`` and the PNG contour plots."""
+    from .maps import compute_map
+    from .plots import map_figures
+    m = compute_map(bike, n_radius=n_radius, n_speed=n_speed, turn=turn, progress=progress)
+    outdir = Path(outdir)
+    rows = []
+    for r in m.rows():
+        rows.append({
+            "radius_m": r["radius"], "speed_mps": r["speed"], "speed_kmh": r["speed"] * 3.6,
+            "converged": r["converged"], "feasible": r["feasible"],
+            "outside_tyre_data": r["outside"],
+            "roll_deg": r["roll"] * DEG, "steer_deg": r["steer"] * DEG,
+            "steer_torque_Nm": r["steer_torque"], "steering_ratio": r["steering_ratio"],
+            "slip_front_deg": r["slip_front"] * DEG, "slip_rear_deg": r["slip_rear"] * DEG,
+            "normal_load_front_N": r["normal_load_front"],
+            "normal_load_rear_N": r["normal_load_rear"],
+            "lateral_accel_mps2": r["lateral_accel"]})
+    write_csv(outdir / "map.csv", rows)
+    limit_rows = [{"radius_m": r, "max_feasible_speed_mps": v, "max_feasible_speed_kmh": v * 3.6}
+                  for r, v in zip(m.radius, m.max_speed)]
+    write_csv(outdir / "grip_limit.csv", limit_rows)
+    return [outdir / "map.csv", outdir / "grip_limit.csv"] + map_figures(m, outdir)
+
+
+# --------------------------------------------------------------------------------------------
+# Text, records and files
+# --------------------------------------------------------------------------------------------
+
+def describe_bike(bike: _params.Bike) -> str:
+    """Readable parameters, derived geometry, as-built mass properties and table flags."""
+    import numpy as np
+    L = []
+    add = L.append
+    add(f"{bike.name}  ({bike.source})")
+    if bike.aliases:
+        add(f"aliases: {', '.join(bike.aliases)}")
+    add("")
+    add("geometry (printed)")
+    add(f"  wheelbase p              {bike.wheelbase:.4f} m")
+    add(f"  normal trail a_n         {bike.normal_trail:.4f} m")
+    add(f"  caster epsilon           {math.degrees(bike.caster):.3f} deg")
+    add("geometry (derived)")
+    add(f"  ground trail a_n/cos e   {bike.ground_trail:.4f} m")
+    add(f"  fork offset r_f sin e - a_n {bike.fork_offset * 1000:+.1f} mm")
+    sp = bike.steer_axis_point
+    add(f"  steering axis meets ground at x = {sp[0]:.4f} m, direction "
+        f"({bike.steer_axis[0]:+.4f}, {bike.steer_axis[1]:+.4f}, {bike.steer_axis[2]:+.4f})")
+    if bike.steering_point_check:
+        bq, hq = bike.steering_point_check
+        q = bike.axis_point_at_height(hq)
+        add(f"  point Q at h_q = {hq:.3f} m: printed b_q = {bq:.4f} m, on the axis "
+            f"b_q = {q[0]:.4f} m ({(bq - q[0]) * 1000:+.0f} mm)")
+    for side, w in (("front", bike.front_wheel), ("rear", bike.rear_wheel)):
+        add(f"  {side} wheel: r = {w.radius:.3f} m, torus rho = {w.torus_radius:.3f} m, crown "
+            f"t = {w.crown_radius:.3f} m; spin inertia {w.spin_inertia:.4f} kg m^2; mass "
+            f"{w.mass:.2f} kg{' (default)' if w.mass_defaulted else ''}; transverse inertia "
+            f"{w.transverse_inertia:.4f} kg m^2; tyre {w.tyre_ref}, N0 = {w.tyre.nominal_load_N:.1f} N")
+    nf, nr = bike.static_loads
+    tot = bike.total
+    add(f"  total mass {tot.mass:.3f} kg; CoM x = {tot.com[0]:.4f} m, z = {tot.com[2]:.4f} m; "
+        f"static loads front {nf:.1f} N, rear {nr:.1f} N")
+    add("")
+    add("mass properties: printed table -> as built (the set the solver and the URDF use)")
+
+    def body_line(label, printed, built):
+        def fmt(b):
+            i = b.inertia
+            return (f"m {b.mass:8.3f}  CoM ({b.com[0]:+.4f}, {b.com[2]:+.4f})  I xx {i[0, 0]:.4f}"
+                    f" yy {i[1, 1]:.4f} zz {i[2, 2]:.4f} xz {i[0, 2]:+.4f}")
+        add(f"  {label} printed  {fmt(printed)}")
+        add(f"  {label} as built {fmt(built)}")
+    body_line("front assembly", bike.printed_front, bike.front)
+    body_line("rear assembly ", bike.printed_rear, bike.rear)
+    add("  links as built:")
+    for name, b in bike.links(separate_rider=bike.rider is not None).items():
+        pm = b.principal_moments()
+        add(f"    {name:<12} m {b.mass:8.3f} kg  CoM ({b.com[0]:+.4f}, {b.com[1]:+.4f}, "
+            f"{b.com[2]:+.4f}) m  principal moments {pm[0]:.4f}, {pm[1]:.4f}, {pm[2]:.4f}")
+    if bike.corrections:
+        add("  corrections:")
+        for c in bike.corrections:
+            add(f"    {c.link}: +{c.isotropic_kgm2:.4f} kg m^2 on each axis, because the "
+                f"{c.reason}; principal moments {', '.join(f'{v:.4f}' for v in c.principal_before)}"
+                f" -> {', '.join(f'{v:.4f}' for v in c.principal_after)}")
+    else:
+        add("  corrections: none")
+    add(f"  rider: {'separable body ' + bike.rider.name if bike.rider else 'merged (not separable)'}")
+    add("")
+    add("flags:")
+    for n in bike.notes or ("none",):
+        add(f"  - {n}")
+    del np
+    return "\n".join(L)
+
+
+def format_steady(res: SteadyResult) -> str:
+    """A readable table of one steady turn (degrees, km/h beside m/s)."""
+    L = [f"{res.bike}: steady {res.turn} turn, R = {res.radius:g} m, V = {res.speed:.3f} m/s "
+         f"({res.speed * 3.6:.1f} km/h)"]
+    status = "converged" if res.converged else "NOT converged"
+    L.append(f"  {status}, residual {res.residual:.1e}, {res.iterations} iterations"
+             + ("" if res.feasible or not res.converged else ", NOT feasible"))
+    rec = state_record({k: getattr(res, k) for k, *_ in QUANTITIES})
+    for key, name, _, label in QUANTITIES:
+        if name in rec:
+            L.append(f"  {label:<26} {rec[name]:>11.4f} {_unit(name)}")
+    L.append(f"  {'steering ratio':<26} {res.steering_ratio:>11.4f}   ({res.steering_class})")
+    L.append("  steering torque parts:")
+    for k, v in res.steer_torque_parts.items():
+        L.append(f"    {k.replace('_', ' '):<24} {v:>11.4f} N·m")
+    L.append(f"    {'sum':<24} {sum(res.steer_torque_parts.values()):>11.4f} N·m")
+    for w in res.warnings:
+        L.append(f"  warning: {w}")
+    return "\n".join(L)
+
+
+def _unit(name):
+    from .report import unit_of
+    return unit_of(name)
+
+
+def simulation_record(run, analytic: SteadyResult, comparison) -> dict:
+    """The JSON object of ``simulate --json``."""
+    sim = {"bike": analytic.bike, "radius_m": run.state.get("radius") if run.state else None,
+           "speed_mps": run.state.get("speed") if run.state else None, "turn": analytic.turn}
+    sim.update(state_record(run.state or {}))
+    err = {}
+    for c in comparison:
+        name = dict((k, n) for k, n, *_ in QUANTITIES).get(c.quantity, c.quantity)
+        factor = dict((k, f) for k, _, f, _ in QUANTITIES).get(c.quantity, 1.0)
+        err[name] = None if c.error is None or not math.isfinite(c.error) else c.error * factor
+    return {"settled": run.settled, "reason": run.reason, "detail": run.detail,
+            "settle_time_s": run.settle_time, "sim_time_s": run.sim_time,
+            "wall_time_s": run.wall_time, "sim": sim, "analytic": steady_record(analytic),
+            "error": err, "passed": {dict((k, n) for k, n, *_ in QUANTITIES).get(
+                c.quantity, c.quantity): c.passed for c in comparison}}
+
+
+def format_comparison(bike, run, analytic: SteadyResult, comparison) -> str:
+    """The settled state beside the solver's, with the error and tolerance of each quantity."""
+    head = (f"{bike.name}: {analytic.turn} turn R = {analytic.radius:g} m, V = {analytic.speed:g}"
+            f" m/s ({analytic.speed * 3.6:.1f} km/h)")
+    if run.settled:
+        status = (f"settled after {run.settle_time:.1f} s simulated ({run.wall_time:.1f} s wall, "
+                  f"{run.sim_time / max(run.wall_time, 1e-9):.1f}x real time)")
+    else:
+        status = f"did NOT settle: {run.reason} ({run.detail})"
+    L = [head, status, ""]
+    L.append(f"  {'quantity':<24} {'simulation':>11} {'solver':>11} {'error':>10} "
+             f"{'tolerance':>10}  ")
+    checks = {c.quantity: c for c in comparison}
+    for key, name, f, label in QUANTITIES:
+        s = (run.state or {}).get(key)
+        a = getattr(analytic, key)
+        unit = _unit(name)
+        if key in checks:
+            c = checks[key]
+            mark = "ok" if c.passed else "FAIL"
+            err = "" if not math.isfinite(c.error) else f"{c.error * f:+10.4f}"
+            L.append(f"  {label:<24} {_f(s, f):>11} {_f(a, f):>11} {err:>10} "
+                     f"{'±' + format(c.allowed * f, '.4f'):>10}  {unit:<5} {mark}")
+        else:
+            L.append(f"  {label:<24} {_f(s, f):>11} {_f(a, f):>11} {'':>10} {'':>10}  {unit}")
+    if run.state:
+        L.append(f"  {'radius (rear contact)':<24} {_f(run.state.get('radius'), 1):>11} "
+                 f"{analytic.radius:>11.4f}   m")
+        L.append(f"  {'speed (rear contact)':<24} {_f(run.state.get('speed'), 1):>11} "
+                 f"{analytic.speed:>11.4f}   m/s")
+    n_fail = sum(not c.passed for c in comparison)
+    L.append("")
+    L.append(f"  {len(comparison) - n_fail}/{len(comparison)} quantities within tolerance")
+    return "\n".join(L)
+
+
+def _f(v, factor):
+    if v is None or not math.isfinite(v):
+        return "-"
+    return f"{v * factor:.4f}"
+
+
+#: Column schema shared by ``simulate --csv`` and ``cornering validate --csv``.
+def settled_columns() -> list[str]:
+    """Header of the settled-state CSV (units in the names)."""
+    cols = ["scenario", "bike", "turn", "radius_m", "speed_mps", "dt_s", "settled", "reason",
+            "settle_time_s", "wall_time_s"]
+    for key, name, *_ in QUANTITIES:
+        cols += [f"sim_{name}", f"solver_{name}"]
+        if key in TOLERANCES:
+            cols += [f"error_{name}", f"tolerance_{name}", f"pass_{name}"]
+    cols += ["sim_radius_m", "sim_speed_mps", "all_pass"]
+    return cols
+
+
+def settled_row(bike, run, analytic: SteadyResult, comparison, scenario: str = "",
+                dt: float | None = None) -> dict:
+    """One CSV row: inputs, both states, errors, pass flags, times."""
+    row = {"scenario": scenario, "bike": bike.name, "turn": analytic.turn,
+           "radius_m": analytic.radius, "speed_mps": analytic.speed,
+           "dt_s": dt if dt is not None else getattr(run, "dt", None),
+           "settled": run.settled, "reason": run.reason, "settle_time_s": run.settle_time,
+           "wall_time_s": run.wall_time}
+    checks = {c.quantity: c for c in comparison}
+    state = run.state or {}
+    for key, name, f, _ in QUANTITIES:
+        s = state.get(key)
+        row[f"sim_{name}"] = None if s is None else s * f
+        row[f"solver_{name}"] = getattr(analytic, key) * f
+        if key in checks:
+            c = checks[key]
+            row[f"error_{name}"] = c.error * f if math.isfinite(c.error) else None
+            row[f"tolerance_{name}"] = c.allowed * f if math.isfinite(c.allowed) else None
+            row[f"pass_{name}"] = c.passed
+    row["sim_radius_m"] = state.get("radius")
+    row["sim_speed_mps"] = state.get("speed")
+    row["all_pass"] = bool(run.settled and all(c.passed for c in comparison))
+    return row
+
+
+def write_settled_csv(path, rows) -> None:
+    """Write settled-state rows atomically with the shared column schema."""
+    write_csv(path, rows, settled_columns())
+
+
+def write_history_csv(path, run) -> None:
+    """Write a run's time series atomically (SI, units in the header)."""
+    h = run.history
+    units = {"t": "t_s", "roll": "roll_deg", "steer": "steer_deg", "steer_torque":
+             "steer_torque_Nm", "speed": "speed_mps", "radius": "radius_m",
+             "drive_torque": "drive_torque_Nm", "normal_load_front": "normal_load_front_N",
+             "normal_load_rear": "normal_load_rear_N"}
+    keys = [k for k in h if len(h[k]) == len(h["t"])]
+    cols = [units.get(k, k) for k in keys]
+    factor = {k: (DEG if units.get(k, "").endswith("_deg") else 1.0) for k in keys}
+    rows = [{units.get(k, k): float(h[k][i]) * factor[k] for k in keys}
+            for i in range(len(h["t"]))]
+    write_csv(path, rows, cols)
+
+
+def plot_history(run, analytic: SteadyResult, path, bike=None):
+    """Settling-history PNG with the solver's values dashed."""
+    from .plots import history_figure
+    a = solver_state(analytic)
+    title = (f"{bike.name if bike else analytic.bike}: R = {analytic.radius:g} m, "
+             f"V = {analytic.speed:g} m/s, {analytic.turn} turn — "
+             + ("settled" if run.settled else f"did not settle ({run.reason})"))
+    return history_figure(run.history, a, path, title)
+
+
+def snapshot(bike, run, path, turn="left", radius=None):
+    """Rendered PNG of the bike in its settled (or last) pose."""
+    from .simulation import render_snapshot
+    return render_snapshot(bike, run, path)
+
+
+__all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "describe_bike",
+           "format_steady", "format_comparison", "settled_row", "settled_columns",
+           "write_settled_csv", "write_history_csv", "plot_history", "snapshot", "to_json",
+           "csv_text", "atomic_write_text", "COMPARED", "TOLERANCES"]

@@ -1,0 +1,278 @@
+"""Command line: ``cornering bikes|show|solve|map|urdf|simulate`` and ``simulate``.
+
+Every command is a thin layer over one documented API call (see :mod:`cornering`). Bad input
+gives one clear line on stderr and exit status 2; a turn no tyre can hold also exits 2; a
+simulation that does not settle exits 1 and says why. No tracebacks for user errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+from . import api
+from .params import ModelError, bike_registry
+
+DEG = 180.0 / math.pi
+EXIT_OK, EXIT_UNSETTLED, EXIT_USAGE = 0, 1, 2
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit status 2."""
+
+
+def _positive(kind: str, unit: str):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{kind} must be a number of {unit}, got {text!r}")
+        if not math.isfinite(v) or v <= 0:
+            raise argparse.ArgumentTypeError(f"{kind} must be positive ({unit}), got {text}")
+        return v
+    return parse
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        print(f"error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+def _bike_names() -> str:
+    return ", ".join(bike_registry())
+
+
+def _add_bike(p, positional=False):
+    if positional:
+        p.add_argument("bike", help=f"bike name or alias ({_bike_names()}) or a YAML path")
+    else:
+        g = p.add_mutually_exclusive_group()
+        g.add_argument("--bike", default=None,
+                       help=f"bike name or alias, case-insensitive ({_bike_names()})")
+        g.add_argument("--model-file", default=None, metavar="PATH",
+                       help="load any bike YAML of the cornering-bike/1 schema")
+
+
+def _load(args):
+    src = getattr(args, "model_file", None) or getattr(args, "bike", None)
+    if src is None:
+        raise CliError(f"give --bike NAME or --model-file PATH; known bikes: {_bike_names()}")
+    if getattr(args, "model_file", None) and not Path(args.model_file).exists():
+        raise CliError(f"model file not found: {args.model_file}")
+    return api.load_bike(src)
+
+
+def _turn_args(p, roll=True):
+    p.add_argument("--radius", type=_positive("radius", "m"), required=True,
+                   help="path radius of the rear contact point [m]")
+    if roll:
+        g = p.add_mutually_exclusive_group(required=True)
+        g.add_argument("--speed", type=_positive("speed", "m/s"), help="speed [m/s]")
+        g.add_argument("--roll", type=_positive("roll", "deg"), metavar="DEG",
+                       help="roll angle [deg]; the speed is solved for")
+    else:
+        p.add_argument("--speed", type=_positive("speed", "m/s"), required=True,
+                       help="speed of the rear contact point [m/s]")
+    p.add_argument("--right", action="store_true", help="right turn (default left)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``cornering`` argument parser."""
+    p = _Parser(prog="cornering", description="Motorcycle steady-state cornering: solver, "
+                "multibody simulation and their cross-validation. SI units (m, m/s) in.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    sub.add_parser("bikes", help="list the bike models")
+
+    s = sub.add_parser("show", help="parameters, derived geometry, as-built corrections")
+    _add_bike(s, positional=True)
+
+    s = sub.add_parser("solve", help="solve one steady turn")
+    _add_bike(s)
+    _turn_args(s)
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+
+    s = sub.add_parser("map", help="steady-state cornering maps over radius × speed")
+    _add_bike(s)
+    s.add_argument("--out", required=True, metavar="DIR", help="output folder (CSV and PNGs)")
+    s.add_argument("--n-radius", type=int, default=60, help="grid points in radius (default 60)")
+    s.add_argument("--n-speed", type=int, default=60, help="grid points in speed (default 60)")
+    s.add_argument("--right", action="store_true", help="right turn")
+
+    s = sub.add_parser("urdf", help="write the bike's URDF")
+    _add_bike(s)
+    s.add_argument("-o", "--output", required=True, metavar="FILE")
+    s.add_argument("--rider", action="store_true", help="rider as a separate link")
+
+    s = sub.add_parser("simulate", help="closed-loop pybullet run of a constant-radius turn")
+    _simulate_args(s)
+    return p
+
+
+def _simulate_args(s):
+    _add_bike(s)
+    _turn_args(s, roll=False)
+    s.add_argument("--duration", type=_positive("duration", "s"), default=60.0,
+                   help="simulated time limit [s] (default 60)")
+    s.add_argument("--dt", type=_positive("dt", "s"), default=0.0005,
+                   help="time step [s] (default 0.0005, at most 0.0005)")
+    s.add_argument("--init", choices=("guess", "upright", "analytic"), default="guess",
+                   help="initial state: simple guess (default), upright, or the solver's")
+    s.add_argument("--rider", action="store_true", help="rider as a separate link")
+    s.add_argument("--gui", action="store_true", help="open pybullet's window")
+    s.add_argument("--csv", metavar="FILE", help="one row: the settled state, both sides")
+    s.add_argument("--history", metavar="FILE.csv", help="the time series")
+    s.add_argument("--plot", metavar="FILE.png", help="settling history plot")
+    s.add_argument("--snapshot", metavar="FILE.png", help="rendered image of the bike")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--quiet", action="store_true", help="no progress line")
+
+
+# --------------------------------------------------------------------------------------------
+# Commands
+# --------------------------------------------------------------------------------------------
+
+def cmd_bikes(args) -> int:
+    """List the models."""
+    reg = bike_registry()
+    print(f"{'key':<16} {'name':<20} aliases")
+    for stem, (name, aliases, _) in reg.items():
+        print(f"{stem:<16} {name:<20} {', '.join(aliases)}")
+    return EXIT_OK
+
+
+def cmd_show(args) -> int:
+    """Print parameters, derived geometry and corrections."""
+    print(api.describe_bike(api.load_bike(args.bike)))
+    return EXIT_OK
+
+
+def cmd_solve(args) -> int:
+    """Solve one turn and print it."""
+    bike = _load(args)
+    turn = "right" if args.right else "left"
+    res = api.solve(bike, args.radius, speed=args.speed,
+                    roll_deg=args.roll, turn=turn)
+    if args.json:
+        from .report import steady_record, to_json
+        print(to_json(steady_record(res)))
+    else:
+        print(api.format_steady(res))
+    if not res.ok:
+        print(f"error: {res.message()}", file=sys.stderr)
+        return EXIT_USAGE
+    return EXIT_OK
+
+
+def cmd_map(args) -> int:
+    """Compute and write the maps."""
+    if args.n_radius < 2 or args.n_speed < 2:
+        raise CliError("--n-radius and --n-speed must be at least 2")
+    bike = _load(args)
+    t0 = time.perf_counter()
+    paths = api.write_maps(bike, args.out, n_radius=args.n_radius, n_speed=args.n_speed,
+                           turn="right" if args.right else "left", progress=_progress("map"))
+    print(f"wrote {len(paths)} files to {args.out} in {time.perf_counter() - t0:.1f} s:")
+    for p in paths:
+        print(f"  {p}")
+    return EXIT_OK
+
+
+def cmd_urdf(args) -> int:
+    """Write a URDF."""
+    bike = _load(args)
+    from urdf_gen import write_urdf
+    try:
+        write_urdf(bike, args.output, separate_rider=args.rider)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    print(f"wrote {args.output}")
+    return EXIT_OK
+
+
+def cmd_simulate(args) -> int:
+    """Run a simulation and compare it with the solver."""
+    bike = _load(args)
+    turn = "right" if args.right else "left"
+    if args.dt > 0.0005:
+        raise CliError(f"--dt {args.dt:g} s is too large: at most 0.0005 s (pybullet's explicit "
+                       "gyroscopic term gains energy with fast-spinning wheels above that)")
+    analytic = api.solve(bike, args.radius, speed=args.speed, turn=turn)
+    if not analytic.ok:
+        raise CliError(analytic.message())
+    progress = None if (args.quiet or args.json) else _progress("simulate", unit="s")
+    run = api.simulate(bike, args.radius, args.speed, turn=turn, dt=args.dt,
+                       duration=args.duration, init=args.init, separate_rider=args.rider,
+                       gui=args.gui, progress=progress)
+    comparison = api.compare(run, analytic)
+    if args.json:
+        print(api.to_json(api.simulation_record(run, analytic, comparison)))
+    else:
+        print(api.format_comparison(bike, run, analytic, comparison))
+    if args.csv:
+        api.write_settled_csv(args.csv, [api.settled_row(bike, run, analytic, comparison,
+                                                         scenario="cli")])
+    if args.history:
+        api.write_history_csv(args.history, run)
+    if args.plot:
+        api.plot_history(run, analytic, args.plot, bike)
+    if args.snapshot:
+        api.snapshot(bike, run, args.snapshot, turn=turn, radius=args.radius)
+    if not run.settled:
+        print(f"error: did not settle: {run.reason} ({run.detail})", file=sys.stderr)
+        return EXIT_UNSETTLED
+    return EXIT_OK
+
+
+def _progress(label: str, unit: str = ""):
+    """A progress printer on stderr (one line, rewritten), only on a terminal."""
+    tty = sys.stderr.isatty()
+    last = [0.0]
+
+    def report(done, total):
+        now = time.perf_counter()
+        if not tty and done < total and now - last[0] < 5.0:
+            return
+        last[0] = now
+        frac = done / total if total else 1.0
+        text = (f"{label}: {done:.0f}/{total:.0f} {unit}" if unit
+                else f"{label}: {100 * frac:.0f}%")
+        end = "\r" if tty and done < total else "\n"
+        print(text.ljust(40), end=end, file=sys.stderr, flush=True)
+    return report
+
+
+COMMANDS = dict(bikes=cmd_bikes, show=cmd_show, solve=cmd_solve, map=cmd_map, urdf=cmd_urdf,
+                simulate=cmd_simulate)
+
+
+def main(argv=None) -> int:
+    """Entry point of ``cornering``."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except (CliError, ModelError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+    except KeyError as exc:
+        print(f"error: {exc.args[0] if exc.args else exc}", file=sys.stderr)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+    except OSError as exc:
+        print(f"error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def simulate_main(argv=None) -> int:
+    """Entry point of ``simulate`` (the same as ``cornering simulate``)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    return main(["simulate", *argv])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,181 @@
+"""Figures: cornering-map contours (the seed thesis's figures 4-4 to 4-8) and time histories.
+
+Only this module, ``report`` and ``cli`` touch matplotlib. Every figure is written atomically as
+a PNG. Units appear here, at the edge: degrees, km/h.
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .report import atomic_save_figure  # noqa: E402
+
+DEG = 180.0 / math.pi
+KMH = 3.6
+
+
+def _map_axes(ax, cmap_obj, title):
+    ax.set_xscale("log")
+    ax.set_xlabel("Path radius [m]")
+    ax.set_ylabel("Velocity [km/h]")
+    ax.set_title(title)
+    ax.set_xlim(cmap_obj.radius[0], cmap_obj.radius[-1])
+    ax.set_ylim(0, cmap_obj.speed[-1] * KMH)
+    ax.grid(True, which="both", alpha=0.25)
+
+
+def _limit_line(ax, m, **kw):
+    ok = np.isfinite(m.max_speed)
+    ax.plot(m.radius[ok], m.max_speed[ok] * KMH, color="k", lw=2.2, **kw)
+
+
+def _contour(ax, m, z, levels, cmap, label, fmt, zero_line=True):
+    X, Y = np.meshgrid(m.radius, m.speed * KMH)
+    zc = np.clip(z, levels[0], levels[-1])
+    zc = np.where(np.isfinite(z), zc, np.nan)
+    cf = ax.contourf(X, Y, zc, levels=levels, cmap=cmap, extend="neither")
+    cs = ax.contour(X, Y, z, levels=levels, colors="k", linewidths=0.4, alpha=0.6)
+    ax.clabel(cs, cs.levels[::2], fmt=fmt, fontsize=7)
+    if zero_line and np.nanmin(z) < 0 < np.nanmax(z):
+        ax.contour(X, Y, z, levels=[0.0], colors="crimson", linewidths=2.0)
+    cb = ax.figure.colorbar(cf, ax=ax)
+    cb.set_label(label)
+    return cf
+
+
+def _nice_levels(z, n=15, symmetric=False):
+    lo, hi = np.nanpercentile(z, 1), np.nanpercentile(z, 99)
+    if symmetric:
+        a = max(abs(lo), abs(hi))
+        lo, hi = -a, a
+    return np.linspace(lo, hi, n)
+
+
+def map_figures(m, outdir) -> list:
+    """Write the map PNGs into ``outdir``; returns the paths written."""
+    from pathlib import Path
+    outdir = Path(outdir)
+    paths = []
+    specs = [
+        ("steer_torque", m.steer_torque, "Steering torque [N·m]", "RdBu_r", "%.0f",
+         "Contour plot of the steering torque in steady-state cornering", True, 1.0),
+        ("steer_angle", m.steer * DEG, "Steer angle δ [deg]", "viridis", "%.1f",
+         "Contour plot of the steer angle in steady-state cornering", False, 1.0),
+        ("roll_angle", m.roll * DEG, "Roll angle φ [deg]", "magma_r", "%.0f",
+         "Contour plot of the roll angle in steady-state cornering", False, 1.0),
+    ]
+    for name, z, label, cmap, fmt, title, sym, _ in specs:
+        fig, ax = plt.subplots(figsize=(8, 5.5), dpi=120)
+        if name == "roll_angle":
+            levels = np.arange(0, max(5.0, np.nanmax(z)) + 5, 5.0)
+        elif name == "steer_angle":
+            levels = np.unique(np.concatenate([[-1, -0.5, -0.2, 0], np.geomspace(0.2, max(
+                1.0, np.nanmax(z)), 12)]))
+            levels = levels[levels >= min(np.nanmin(z), -0.2)]
+        else:
+            levels = _nice_levels(z, 17, symmetric=sym)
+        _contour(ax, m, z, levels, cmap, label, fmt, zero_line=True)
+        _limit_line(ax, m, label="grip limit")
+        ax.legend(loc="upper left", fontsize=8)
+        _map_axes(ax, m, f"{m.bike}: {title}")
+        p = outdir / f"{name}.png"
+        atomic_save_figure(fig, p, bbox_inches="tight")
+        plt.close(fig)
+        paths.append(p)
+    # steering ratio: classes are what matter, so use class-aligned levels
+    fig, ax = plt.subplots(figsize=(8, 5.5), dpi=120)
+    xi = m.steering_ratio
+    levels = np.array([-10, -5, -2, -1, -0.5, 0, 0.5, 0.8, 0.9, 1.0, 1.1, 1.2, 1.5, 2, 3, 5, 10])
+    X, Y = np.meshgrid(m.radius, m.speed * KMH)
+    cf = ax.contourf(X, Y, np.clip(xi, -10, 10), levels=levels, cmap="coolwarm")
+    cs = ax.contour(X, Y, np.clip(xi, -10, 10), levels=levels, colors="k", linewidths=0.4)
+    ax.clabel(cs, fmt="%.1f", fontsize=7)
+    ax.contour(X, Y, xi, levels=[1.0], colors="k", linewidths=2.0)
+    _steer_zero(ax, m, X, Y)
+    _limit_line(ax, m)
+    cb = fig.colorbar(cf, ax=ax)
+    cb.set_label("Steering ratio ξ = R_O / R_C (clipped to ±10)")
+    _map_axes(ax, m, f"{m.bike}: Contour plot of the steering ratio in steady-state cornering")
+    p = outdir / "steering_ratio.png"
+    atomic_save_figure(fig, p, bbox_inches="tight")
+    plt.close(fig)
+    paths.append(p)
+    paths.append(combined_figure(m, outdir / "combined.png"))
+    return paths
+
+
+def _steer_zero(ax, m, X, Y, **kw):
+    z = m.steer
+    if np.nanmin(z) < 0 < np.nanmax(z):
+        ax.contour(X, Y, z, levels=[0.0], colors="darkgreen", linewidths=2.0,
+                   linestyles="--", **kw)
+
+
+def combined_figure(m, path):
+    """The thesis's combined map: zero-torque, zero-steer (ξ infinite), ξ = 1 and grip lines."""
+    X, Y = np.meshgrid(m.radius, m.speed * KMH)
+    fig, ax = plt.subplots(figsize=(8.5, 6), dpi=120)
+    regions = np.full(m.steer.shape, np.nan)
+    feas = m.feasible
+    tau, xi, steer = m.steer_torque, m.steering_ratio, m.steer
+    # 0 understeer, 1 oversteer with tau<0, 2 oversteer with tau>0, 3 counter-steering
+    regions[feas & (xi < 1) & (xi > 0)] = 0
+    regions[feas & (xi >= 1) & (tau < 0)] = 1
+    regions[feas & (xi >= 1) & (tau >= 0)] = 2
+    regions[feas & ((xi < 0) | (steer < 0))] = 3
+    colors = ["#cfe8ff", "#ffe3c2", "#ffd0d0", "#d9f2d0"]
+    from matplotlib.colors import ListedColormap
+    ax.contourf(X, Y, regions, levels=[-0.5, 0.5, 1.5, 2.5, 3.5], cmap=ListedColormap(colors))
+    lines = []
+    if np.nanmin(tau) < 0 < np.nanmax(tau):
+        ax.contour(X, Y, tau, levels=[0.0], colors="crimson", linewidths=2.2)
+        lines.append(plt.Line2D([], [], color="crimson", lw=2.2, label="zero steering torque"))
+    if np.nanmin(steer) < 0 < np.nanmax(steer):
+        ax.contour(X, Y, steer, levels=[0.0], colors="darkgreen", linewidths=2.2,
+                   linestyles="--")
+        lines.append(plt.Line2D([], [], color="darkgreen", lw=2.2, ls="--",
+                                label="zero steer (ξ infinite)"))
+    if np.nanmin(xi) < 1 < np.nanmax(xi):
+        ax.contour(X, Y, np.where(xi > 0, xi, np.nan), levels=[1.0], colors="navy",
+                   linewidths=1.6, linestyles=":")
+        lines.append(plt.Line2D([], [], color="navy", lw=1.6, ls=":", label="neutral (ξ = 1)"))
+    _limit_line(ax, m)
+    lines.append(plt.Line2D([], [], color="k", lw=2.2, label="grip limit"))
+    for c, lab in zip(colors, ["understeer (0 < ξ < 1)", "oversteer, τ < 0",
+                               "oversteer, τ > 0", "counter-steering (ξ < 0)"]):
+        lines.append(plt.matplotlib.patches.Patch(color=c, label=lab))
+    ax.legend(handles=lines, loc="upper left", fontsize=8, framealpha=0.9)
+    _map_axes(ax, m, f"{m.bike}: steady-state cornering characteristics")
+    atomic_save_figure(fig, path, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def history_figure(history: dict, analytic: dict | None, path, title: str = ""):
+    """Settling history of roll, steer, steering torque, speed and radius, solver dashed."""
+    t = np.asarray(history["t"])
+    panels = [("roll", "Roll [deg]", DEG), ("steer", "Steer [deg]", DEG),
+              ("steer_torque", "Steering torque [N·m]", 1.0), ("speed", "Speed [m/s]", 1.0),
+              ("radius", "Radius [m]", 1.0)]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 10), dpi=110, sharex=True)
+    for ax, (key, label, f) in zip(axes, panels):
+        if key in history:
+            ax.plot(t, np.asarray(history[key]) * f, lw=1.2, label="simulation")
+        if analytic and analytic.get(key) is not None:
+            ax.axhline(analytic[key] * f, color="crimson", ls="--", lw=1.2, label="solver")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    axes[-1].set_xlabel("Time [s]")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    atomic_save_figure(fig, path)
+    plt.close(fig)
+    return path

@@ -1,0 +1,158 @@
+"""The edge where SI values become named, unit-suffixed records: JSON, CSV and tables.
+
+One table, :data:`QUANTITIES`, maps each internal quantity (SI, into-turn signs) to its public
+name with a unit suffix and its conversion. ``cornering solve --json``, ``simulate --json``,
+``simulate --csv`` and ``cornering validate --csv`` all use it, so their keys and columns agree.
+Files are written atomically: to a temporary file in the same folder, then renamed.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+DEG = 180.0 / math.pi
+
+#: (internal key, public name, factor from SI, short label)
+QUANTITIES = [
+    ("roll", "roll_deg", DEG, "roll"),
+    ("steer", "steer_deg", DEG, "steer"),
+    ("kinematic_steer", "kinematic_steer_deg", DEG, "kinematic steer"),
+    ("pitch", "pitch_deg", DEG, "pitch (nose down +)"),
+    ("slip_front", "slip_front_deg", DEG, "front slip"),
+    ("slip_rear", "slip_rear_deg", DEG, "rear slip"),
+    ("camber_front", "camber_front_deg", DEG, "front camber"),
+    ("camber_rear", "camber_rear_deg", DEG, "rear camber"),
+    ("normal_load_front", "normal_load_front_N", 1.0, "front load"),
+    ("normal_load_rear", "normal_load_rear_N", 1.0, "rear load"),
+    ("lateral_force_front", "lateral_force_front_N", 1.0, "front lateral force"),
+    ("lateral_force_rear", "lateral_force_rear_N", 1.0, "rear lateral force"),
+    ("longitudinal_force_front", "longitudinal_force_front_N", 1.0, "front longitudinal force"),
+    ("drive_force", "drive_force_N", 1.0, "rear drive force"),
+    ("drive_torque", "drive_torque_Nm", 1.0, "rear drive torque"),
+    ("steer_torque", "steer_torque_Nm", 1.0, "steering torque"),
+    ("yaw_rate", "yaw_rate_radps", 1.0, "yaw rate"),
+    ("lateral_accel", "lateral_accel_mps2", 1.0, "lateral acceleration"),
+    ("com_radius", "com_radius_m", 1.0, "CoM radius"),
+    ("com_speed", "com_speed_mps", 1.0, "CoM speed"),
+]
+PUBLIC = {k: (name, f) for k, name, f, _ in QUANTITIES}
+UNITS = {"deg": "deg", "N": "N", "Nm": "N·m", "radps": "rad/s", "mps2": "m/s²", "m": "m",
+         "mps": "m/s"}
+
+
+def unit_of(name: str) -> str:
+    """Display unit of a public name, from its suffix."""
+    return UNITS.get(name.rsplit("_", 1)[-1], "")
+
+
+def _num(v):
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def state_record(state: dict) -> dict:
+    """Public, unit-suffixed values of an SI state dict (keys of :data:`QUANTITIES`)."""
+    out = {}
+    for key, name, factor, _ in QUANTITIES:
+        if key in state and state[key] is not None:
+            out[name] = _num(state[key] * factor)
+    return out
+
+
+def steady_record(res) -> dict:
+    """The JSON object of ``cornering solve --json`` for a :class:`SteadyResult`."""
+    state = {k: getattr(res, k) for k, *_ in QUANTITIES}
+    rec = {"bike": res.bike, "radius_m": res.radius, "speed_mps": res.speed,
+           "speed_kmh": res.speed * 3.6, "turn": res.turn}
+    rec.update(state_record(state))
+    rec["steer_torque_parts_Nm"] = {k: _num(v) for k, v in res.steer_torque_parts.items()}
+    rec["steering_ratio"] = _num(res.steering_ratio)
+    rec["steering_class"] = res.steering_class
+    rec["converged"] = res.converged
+    rec["feasible"] = res.feasible
+    rec["residual"] = _num(res.residual)
+    rec["iterations"] = res.iterations
+    rec["limit"] = res.limit
+    rec["max_feasible_speed_mps"] = _num(res.max_feasible_speed)
+    rec["warnings"] = list(res.warnings)
+    return rec
+
+
+def to_json(obj) -> str:
+    """JSON text with NaN/inf written as null."""
+    def clean(o):
+        if isinstance(o, float):
+            return o if math.isfinite(o) else None
+        if isinstance(o, dict):
+            return {k: clean(v) for k, v in o.items()}
+        if isinstance(o, (list, tuple)):
+            return [clean(v) for v in o]
+        if hasattr(o, "item"):
+            return clean(o.item())
+        return o
+    return json.dumps(clean(obj), indent=2)
+
+
+def atomic_write_text(path, text: str) -> None:
+    """Write ``text`` to ``path`` whole or not at all (temporary file, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_save_figure(fig, path, **kw) -> None:
+    """Save a matplotlib figure as PNG whole or not at all."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, format="png", **kw)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def csv_text(rows: list[dict], columns: list[str] | None = None) -> str:
+    """CSV text with a header; ``columns`` fixes the order (default: first row's keys)."""
+    if columns is None:
+        columns = list(rows[0]) if rows else []
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: _fmt_cell(r.get(k)) for k in columns})
+    return buf.getvalue()
+
+
+def _fmt_cell(v):
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return "" if not math.isfinite(v) else repr(v)
+    return v
+
+
+def write_csv(path, rows: list[dict], columns: list[str] | None = None) -> None:
+    """Write rows as CSV atomically."""
+    atomic_write_text(path, csv_text(rows, columns))
