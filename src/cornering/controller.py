@@ -1,0 +1,260 @@
+"""The simulated rider: a steer-into-the-fall steering servo, a path loop and a speed loop.
+
+Pure Python, no pybullet: the simulation measures, calls :meth:`RiderController.update` and applies
+the two torques it returns. The controller never sees the steady-state solver's answer; its only
+feed-forwards are the knife-edge roll ``atan(V²/(g R))``, the kinematic steer ``p/R`` and a
+rolling-resistance estimate ``f·m·g·r`` of the drive torque (simulation-findings.md, section 6;
+model.md, "Rider controller").
+
+Signs: every angle, rate and torque here is "into the turn" (positive toward the turn centre),
+so one controller serves left and right turns; the simulation multiplies by the turn direction.
+
+The loops, from the outside in:
+
+1. **Path loop** (slow). With the radius error ``e = r − R`` of the rear contact point (positive
+   outside the circle) and its rate ``ė`` (the radial velocity of the rear contact, which carries
+   the heading error: ``ė = V sin(heading error)``), the roll target is::
+
+       φ_t = atan(V_t²/(g R)) + k_pe·e + k_de·ė + k_ie·∫e
+
+   Linearised, ``ë ≈ −G·Δφ`` with ``G = g/cos²φ0`` (the lateral acceleration per radian of roll), so
+   the three gains place a triple pole at ``−ω_path``: ``k_de = 3ω/G``, ``k_pe = 3ω²/G``,
+   ``k_ie = ω³/G``. The correction is clamped to ``±path_authority``.
+2. **Roll loop, "steer into the fall"** (simulation-findings.md, section 6)::
+
+       δ_c = p/R + k1·(φ − φ_t) + k2·φ̇ + k3·∫(φ − φ_t)
+
+   (the findings' ``− k1·(roll error)`` with roll error ``φ_t − φ``). ``k1`` is scheduled with
+   speed: ``k1 = max(k1_min, k1_froude / Fr)`` with ``Fr = V²/(g p)``, because the roll moment a
+   steer angle produces grows with ``V²/p`` and must beat gravity ``g``; above ``Fr = k1_froude``
+   the findings' fixed ``k1 = 1`` is kept.
+3. **Steering servo**: ``τ = K_s (δ_c − δ) − C_s δ̇`` [N·m], about the steering axis, applied
+   equal and opposite to the fork and the rear frame. Once settled ``δ̇ = 0`` and ``τ`` is the rider's
+   steering torque, whatever the gains (section 6).
+4. **Speed loop**: ``τ_drive = f·m·g·r_r + K_pv (V_t − V) + K_iv ∫(V_t − V)`` on the rear axle, with
+   ``K_pv = m_eff r_r / T_speed`` and ``K_iv = K_pv / T_speed_i``; ``m_eff`` includes the wheels'
+   spin inertia over their radius squared.
+
+Integrators are clamped (anti-windup) at the documented limits.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["ControllerGains", "Measurement", "RiderController", "default_gains"]
+
+
+# ---- documented defaults (simulation-findings.md, section 6, unless stated) -----------------
+#: Roll-error gain of the steer command at high Froude number [rad steer / rad roll].
+K1_MIN = 1.0
+#: Froude number V²/(g p) below which k1 grows as K1_FROUDE / Fr (our scheduling, see module).
+K1_FROUDE = 3.0
+#: Roll-rate gain [rad steer / (rad/s roll)] = [s].
+K2_S = 0.3
+#: Roll-error integral gain [1/s].
+K3_PER_S = 0.5
+#: Steering servo stiffness [N·m/rad] and damping [N·m·s/rad]; 300 N·m/rad excited the weave.
+SERVO_STIFFNESS = 150.0
+SERVO_DAMPING = 5.0
+#: Path loop bandwidth: triple pole at −ω [rad/s].
+PATH_BANDWIDTH = 0.35
+#: Largest roll-target correction of the path loop [rad].
+PATH_AUTHORITY = math.radians(12.0)
+#: Largest steer command correction from the roll integral [rad].
+ROLL_INTEGRAL_LIMIT = math.radians(5.0)
+#: Speed loop time constants [s]: proportional, then integral.
+SPEED_TIME_CONSTANT = 1.0
+SPEED_INTEGRAL_TIME = 3.0
+#: Largest drive torque correction from the speed integral, as a multiple of m g r_r [N·m / N·m].
+SPEED_INTEGRAL_LIMIT = 0.3
+#: Largest steering command away from p/R [rad] (keeps the servo from slamming the fork).
+STEER_COMMAND_LIMIT = math.radians(20.0)
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    """Gains of :class:`RiderController` for one turn (SI; see the module docstring).
+
+    Attributes
+    ----------
+    roll_ff, steer_ff : float
+        Feed-forwards: knife-edge roll atan(V²/(gR)) [rad] and steer p/R [rad].
+    k_pe, k_de, k_ie : float
+        Path loop: roll target per metre [rad/m], per m/s [rad·s/m], per m·s [rad/(m·s)].
+    path_authority : float
+        Clamp of the path correction [rad].
+    k1, k2, k3 : float
+        Roll loop: [rad/rad], [s], [1/s].
+    roll_integral_limit : float
+        Clamp of ``k3·∫(φ − φ_t)`` [rad].
+    servo_stiffness, servo_damping : float
+        Steering servo K_s [N·m/rad], C_s [N·m·s/rad].
+    steer_command_limit : float
+        Clamp of ``δ_c − p/R`` [rad].
+    drive_ff : float
+        Drive torque feed-forward [N·m].
+    k_pv, k_iv : float
+        Speed loop [N·m/(m/s)], [N·m/m].
+    drive_integral_limit : float
+        Clamp of ``k_iv·∫(V_t − V)`` [N·m].
+    """
+
+    roll_ff: float
+    steer_ff: float
+    k_pe: float
+    k_de: float
+    k_ie: float
+    path_authority: float
+    k1: float
+    k2: float
+    k3: float
+    roll_integral_limit: float
+    servo_stiffness: float
+    servo_damping: float
+    steer_command_limit: float
+    drive_ff: float
+    k_pv: float
+    k_iv: float
+    drive_integral_limit: float
+
+
+def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
+                  rear_radius: float, spin_inertia_sum: float, rolling_resistance: float,
+                  gravity: float) -> ControllerGains:
+    """The documented gain schedule for a turn of ``radius`` [m] at ``speed`` [m/s].
+
+    Parameters
+    ----------
+    radius, speed : float
+        Target path radius and speed of the rear contact point [m], [m/s].
+    wheelbase : float
+        p [m].
+    mass : float
+        Total mass [kg].
+    rear_radius : float
+        Rear wheel radius [m] (drive torque per unit drive force).
+    spin_inertia_sum : float
+        Sum of both wheels' spin inertias [kg·m²] (adds to the effective mass).
+    rolling_resistance : float
+        Rolling-resistance coefficient f (dimensionless), for the drive feed-forward.
+    gravity : float
+        g [m/s²].
+    """
+    if not (radius > 0.0 and speed > 0.0):
+        raise ValueError(f"radius and speed must be positive, got {radius!r}, {speed!r}")
+    roll_ff = math.atan(speed * speed / (gravity * radius))
+    g_lat = gravity / math.cos(roll_ff) ** 2          # d(a_lat)/dφ [m/s² per rad]
+    w = PATH_BANDWIDTH
+    froude = speed * speed / (gravity * wheelbase)
+    k1 = max(K1_MIN, K1_FROUDE / froude)
+    m_eff = mass + spin_inertia_sum / (rear_radius * rear_radius)
+    k_pv = m_eff * rear_radius / SPEED_TIME_CONSTANT
+    mgr = mass * gravity * rear_radius
+    return ControllerGains(
+        roll_ff=roll_ff, steer_ff=wheelbase / radius,
+        k_pe=3.0 * w * w / g_lat, k_de=3.0 * w / g_lat, k_ie=w ** 3 / g_lat,
+        path_authority=PATH_AUTHORITY,
+        k1=k1, k2=K2_S, k3=K3_PER_S, roll_integral_limit=ROLL_INTEGRAL_LIMIT,
+        servo_stiffness=SERVO_STIFFNESS, servo_damping=SERVO_DAMPING,
+        steer_command_limit=STEER_COMMAND_LIMIT,
+        drive_ff=rolling_resistance * mgr, k_pv=k_pv, k_iv=k_pv / SPEED_INTEGRAL_TIME,
+        drive_integral_limit=SPEED_INTEGRAL_LIMIT * mgr,
+    )
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the rider senses (into-turn signs, SI). Documents :meth:`RiderController.update`.
+
+    Attributes
+    ----------
+    roll, roll_rate : float
+        Rear frame roll [rad] and its rate [rad/s].
+    steer, steer_rate : float
+        Steer angle about the steering axis [rad] and its rate [rad/s].
+    radius, radial_velocity : float
+        Distance of the rear contact from the turn centre [m] and its rate [m/s].
+    speed : float
+        Horizontal speed of the rear contact point [m/s].
+    """
+
+    roll: float
+    roll_rate: float
+    steer: float
+    steer_rate: float
+    radius: float
+    radial_velocity: float
+    speed: float
+
+
+def _clamp(x: float, limit: float) -> float:
+    return limit if x > limit else (-limit if x < -limit else x)
+
+
+class RiderController:
+    """Closed-loop rider holding a circle of ``radius`` at ``speed`` (see module docstring).
+
+    The state is the three integrators; :meth:`update` advances them by ``dt`` and returns the
+    torques. No I/O, no randomness: the same measurements give the same torques.
+
+    Parameters
+    ----------
+    radius, speed : float
+        Target radius [m] and speed [m/s] of the rear contact point.
+    gains : ControllerGains
+        From :func:`default_gains` or hand-made.
+    """
+
+    __slots__ = ("radius", "speed", "gains", "path_integral", "roll_integral", "speed_integral",
+                 "roll_target", "steer_command")
+
+    def __init__(self, radius: float, speed: float, gains: ControllerGains):
+        self.radius = float(radius)
+        self.speed = float(speed)
+        self.gains = gains
+        self.path_integral = 0.0     # ∫(r − R) dt [m·s], stored as its roll contribution [rad]
+        self.roll_integral = 0.0     # k3 ∫(φ − φ_t) dt, as a steer contribution [rad]
+        self.speed_integral = 0.0    # k_iv ∫(V_t − V) dt, as a torque [N·m]
+        self.roll_target = gains.roll_ff
+        self.steer_command = gains.steer_ff
+
+    def update(self, roll: float, roll_rate: float, steer: float, steer_rate: float,
+               radius: float, radial_velocity: float, speed: float,
+               dt: float) -> tuple[float, float]:
+        """Advance the integrators by ``dt`` [s] and return the torques.
+
+        Arguments are the fields of :class:`Measurement`, passed positionally for speed (this
+        runs every physics step).
+
+        Returns
+        -------
+        tuple of float
+            ``(steer_torque, drive_torque)``: the rider's torque about the steering axis, into the
+            turn [N·m], and the rear axle drive torque, positive driving forward [N·m].
+        """
+        g = self.gains
+        e = radius - self.radius
+        self.path_integral = _clamp(self.path_integral + g.k_ie * e * dt, g.path_authority)
+        correction = _clamp(g.k_pe * e + g.k_de * radial_velocity + self.path_integral,
+                            g.path_authority)
+        target = g.roll_ff + correction
+        self.roll_target = target
+        roll_err = roll - target
+        self.roll_integral = _clamp(self.roll_integral + g.k3 * roll_err * dt,
+                                    g.roll_integral_limit)
+        cmd = _clamp(g.k1 * roll_err + g.k2 * roll_rate + self.roll_integral,
+                     g.steer_command_limit) + g.steer_ff
+        self.steer_command = cmd
+        steer_torque = g.servo_stiffness * (cmd - steer) - g.servo_damping * steer_rate
+        ev = self.speed - speed
+        self.speed_integral = _clamp(self.speed_integral + g.k_iv * ev * dt,
+                                     g.drive_integral_limit)
+        drive_torque = g.drive_ff + g.k_pv * ev + self.speed_integral
+        return steer_torque, drive_torque
+
+    def update_measurement(self, m: Measurement, dt: float) -> tuple[float, float]:
+        """:meth:`update` from a :class:`Measurement` (convenience for tests and tools)."""
+        return self.update(m.roll, m.roll_rate, m.steer, m.steer_rate, m.radius,
+                           m.radial_velocity, m.speed, dt)

@@ -1,0 +1,153 @@
+"""Model files: registry, aliases, derived geometry, as-built mass properties, bad files."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from cornering.massprops import combine, inertia_problem
+from cornering.params import ModelError, known_bikes, load_bike, models_dir, resolve_bike
+
+SEED = ["motorcycle1", "grand_king125", "venox250", "yamaha_gtr125", "choinori50"]
+
+
+def test_every_seed_bike_has_a_model():
+    assert set(SEED) <= set(known_bikes())
+
+
+@pytest.mark.parametrize("alias,stem", [("venox", "venox250"), ("VENOX", "venox250"),
+                                        ("gtr125", "yamaha_gtr125"), ("choinori", "choinori50"),
+                                        ("grand-king", "grand_king125"),
+                                        ("motorcycle1", "motorcycle1"), ("Grand King 125",
+                                                                         "grand_king125")])
+def test_aliases_are_case_insensitive(alias, stem):
+    assert resolve_bike(alias).stem == stem
+
+
+def test_unknown_bike_lists_known_ones():
+    with pytest.raises(KeyError) as exc:
+        resolve_bike("harley")
+    msg = exc.value.args[0]
+    assert "harley" in msg
+    for stem in SEED:
+        assert stem in msg
+
+
+@pytest.mark.parametrize("name", known_bikes())
+def test_as_built_links_are_physical_and_sum_to_assemblies(name):
+    bike = load_bike(name)
+    for separate in (False, True):
+        links = bike.links(separate_rider=separate)
+        for link in links.values():
+            assert link.mass > 0
+            assert inertia_problem(link.inertia) is None, link.name
+        front = combine("f", [links["fork"], links["front_wheel"]])
+        rear = combine("r", [v for k, v in links.items()
+                             if k in ("rear_frame", "rider", "rear_wheel")])
+        for a, b in ((front, bike.front), (rear, bike.rear)):
+            assert a.mass == pytest.approx(b.mass, rel=1e-12)
+            assert np.allclose(a.com, b.com, atol=1e-12)
+            assert np.allclose(a.inertia, b.inertia, atol=1e-10)
+    # masses and CoMs are the printed ones: corrections only touch inertia
+    assert bike.front.mass == pytest.approx(bike.printed_front.mass)
+    assert bike.rear.mass == pytest.approx(bike.printed_rear.mass)
+    assert np.allclose(bike.front.com, bike.printed_front.com)
+    assert np.allclose(bike.rear.com, bike.printed_rear.com)
+    for c in bike.corrections:
+        assert c.isotropic_kgm2 > 0
+        delta = (bike.front if c.link == "fork" else bike.rear).inertia - (
+            bike.printed_front if c.link == "fork" else bike.printed_rear).inertia
+        assert np.allclose(delta, c.isotropic_kgm2 * np.eye(3), atol=1e-9)
+
+
+def test_motorcycle1_front_com_convention():
+    """seed-parameters.md: 0.13 m behind the front contact and 0.57 m above ground."""
+    bike = load_bike("motorcycle1")
+    com = bike.printed_front.com
+    assert bike.wheelbase - com[0] == pytest.approx(0.13, abs=0.01)
+    assert com[2] == pytest.approx(0.57, abs=0.01)
+
+
+def test_derived_geometry_and_table_flags():
+    venox = load_bike("venox")
+    assert venox.ground_trail == pytest.approx(0.149 / math.cos(math.radians(34)))
+    assert any("b_q" in n and "18 mm" in n for n in venox.notes)
+    yamaha = load_bike("gtr125")
+    assert yamaha.fork_offset < 0
+    assert any("negative fork offset" in n for n in yamaha.notes)
+    for name in ("grand-king", "venox", "choinori"):
+        assert any("triangle inequality" in n for n in load_bike(name).notes)
+    m1 = load_bike("motorcycle1")
+    assert not any("b_q" in n for n in m1.notes)
+    nf, nr = m1.static_loads
+    assert nf + nr == pytest.approx(m1.mass * 9.81)
+    assert m1.front_wheel.tyre.nominal_load_N == pytest.approx(nf)
+
+
+# ---------------------------------------------------------------- bad files
+
+def _write(tmp_path, mutate):
+    data = yaml.safe_load((models_dir() / "bikes" / "venox250.yaml").read_text())
+    mutate(data)
+    p = tmp_path / "bad.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def _del(path):
+    def f(d):
+        *head, last = path.split(".")
+        for k in head:
+            d = d[k]
+        del d[last]
+    return f
+
+
+def _set(path, value):
+    def f(d):
+        *head, last = path.split(".")
+        for k in head:
+            d = d[k]
+        d[last] = value
+    return f
+
+
+@pytest.mark.parametrize("mutate,key,words", [
+    (_del("geometry.wheelbase_m"), "geometry.wheelbase_m", "missing"),
+    (_set("geometry.caster_deg", "steep"), "geometry.caster_deg", "number"),
+    (_set("front_assembly.mass_kg", -3), "front_assembly.mass_kg", "positive"),
+    (_set("wheels.front.torus_radius_m", 0.4), "wheels.front.torus_radius_m", "crown radius"),
+    (_set("rear_assembly.inertia_kgm2.xz", 60.0), "rear_assembly.inertia_kgm2",
+     "positive definite"),
+    (_set("wheels.rear.spin_inertia_kgm2", 0.0), "wheels.rear.spin_inertia_kgm2", "positive"),
+    (_set("wheels.rear.mass_kg", 1.0), "wheels.rear.spin_inertia_kgm2", "ring"),
+    (_set("wheels.front.tyre", "michelin/front"), "wheels.front.tyre", "unknown tyre set"),
+    (_set("rear_assembly.com.x_m", 5.0), "rear_assembly.com", "outside the wheelbase"),
+    (_set("schema", "other/2"), "schema", "unsupported"),
+    (_set("corrections.policy", "none"), "front_assembly.inertia_kgm2", "correction policy"),
+])
+def test_bad_model_file_names_file_and_key(tmp_path, mutate, key, words):
+    p = _write(tmp_path, mutate)
+    with pytest.raises(ModelError) as exc:
+        load_bike(p)
+    msg = str(exc.value)
+    assert str(p) in msg
+    assert key in msg
+    assert words in msg
+
+
+def test_not_yaml(tmp_path):
+    p = tmp_path / "x.yaml"
+    p.write_text("a: [1, 2\n")
+    with pytest.raises(ModelError, match="not valid YAML"):
+        load_bike(p)
+
+
+def test_model_file_roundtrip(tmp_path):
+    text = (models_dir() / "bikes" / "venox250.yaml").read_text()
+    p = Path(tmp_path) / "copy.yaml"
+    p.write_text(text)
+    a, b = load_bike(p), load_bike("venox")
+    assert np.allclose(a.front.inertia, b.front.inertia)
