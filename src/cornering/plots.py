@@ -50,11 +50,12 @@ def _contour(ax, m, z, levels, cmap, label, fmt, zero_line=True):
 
 
 def _nice_levels(z, n=15, symmetric=False):
-    lo, hi = np.nanpercentile(z, 1), np.nanpercentile(z, 99)
+    from matplotlib.ticker import MaxNLocator
+    lo, hi = np.nanmin(z), np.nanmax(z)
     if symmetric:
         a = max(abs(lo), abs(hi))
         lo, hi = -a, a
-    return np.linspace(lo, hi, n)
+    return MaxNLocator(n).tick_values(lo, hi)
 
 
 def map_figures(m, outdir) -> list:

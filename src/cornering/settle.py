@@ -33,10 +33,6 @@ class SettleThresholds:
 
     Attributes
     ----------
-    window : float
-        Trailing window [s].
-    min_time : float
-        No verdict of "settled" before this simulated time [s].
     roll_std, steer_std : float
         Largest window standard deviation of roll and steer [rad].
     steer_torque_std : float
@@ -57,8 +53,6 @@ class SettleThresholds:
         Speed over the target beyond which the run has diverged.
     """
 
-    window: float = 2.0
-    min_time: float = 4.0
     roll_std: float = math.radians(0.004)
     steer_std: float = math.radians(0.002)
     steer_torque_std: float = 0.03
@@ -110,8 +104,8 @@ def window_stats(series: dict, start: int, stop: int) -> tuple[dict, dict]:
     return means, stds
 
 
-def check_settled(series: dict, start: int, stop: int, t_now: float, radius: float,
-                  speed: float, th: SettleThresholds) -> Verdict:
+def check_settled(series: dict, start: int, stop: int, radius: float, speed: float,
+                  th: SettleThresholds) -> Verdict:
     """Is the trailing window ``[start, stop)`` settled on the circle asked for?
 
     Parameters
@@ -119,16 +113,13 @@ def check_settled(series: dict, start: int, stop: int, t_now: float, radius: flo
     series : dict of str to ndarray
         Histories holding at least the :data:`WATCHED` keys (into-turn signs, SI).
     start, stop : int
-        The window's sample range (the caller sizes it to ``th.window``).
-    t_now : float
-        Current simulated time [s].
+        The window's sample range (the caller sizes it to the trailing window and waits for
+        its minimum time).
     radius, speed : float
         Target radius [m] and speed [m/s] of the rear contact point.
     th : SettleThresholds
         Thresholds.
     """
-    if t_now < th.min_time:
-        return Verdict(False, f"before the minimum time {th.min_time:g} s")
     means, stds = window_stats({k: series[k] for k in WATCHED}, start, stop)
     worst = []
     for k, lim in th.std_limits().items():
@@ -142,8 +133,7 @@ def check_settled(series: dict, start: int, stop: int, t_now: float, radius: flo
         worst.append(f"speed error {means['speed'] - speed:+.3g} m/s (limit {v_lim:.3g})")
     if worst:
         return Verdict(False, "; ".join(worst))
-    return Verdict(True, f"all window standard deviations and path errors within thresholds "
-                         f"over the last {th.window:g} s")
+    return Verdict(True, "all window standard deviations and path errors within thresholds")
 
 
 def check_failure(roll: float, finite: bool, kinetic_energy: float, initial_energy: float,
