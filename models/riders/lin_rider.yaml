@@ -8,3 +8,6 @@ provenance: >
 mass_kg: 65.0
 com: {x_m: 0.4493, z_m: 1.0038}
 inertia_kgm2: {frame: body, xx: 12.1787, yy: 12.4443, zz: 3.4681}
+# Point the rider leans about when a posture leans the rider relative to the rear frame: on the
+# seat below the rider's CoM. Not in the thesis: our assumption (seat 0.25 m below the CoM).
+lean_pivot: {x_m: 0.4493, z_m: 0.7538}

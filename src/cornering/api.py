@@ -30,18 +30,35 @@ def load_bike(name_or_path) -> _params.Bike:
     return _params.load_bike(name_or_path)
 
 
-def solve(bike, radius: float, speed: float | None = None, roll_deg: float | None = None,
-          turn: str = "left", roll: float | None = None) -> SteadyResult:
-    """Solve one steady turn: radius [m] and either speed [m/s] or roll (``roll_deg`` or rad).
+def prepare(bike, turn: str = "left", posture=None, hub_motor=None) -> _params.Bike:
+    """The bike as ridden in this turn: by name or object, with posture and hub motor applied.
 
-    ``bike`` may be a :class:`Bike` or a name. See :func:`cornering.steady.solve_turn`.
+    ``posture`` is a :class:`cornering.variants.Posture` (into-turn signs, mirrored for a right
+    turn); ``hub_motor`` a :class:`cornering.variants.HubMotor` or a list of them.
     """
+    from .variants import with_hub_motor, with_posture
     if not isinstance(bike, _params.Bike):
         bike = load_bike(bike)
+    motors = hub_motor if isinstance(hub_motor, (list, tuple)) else [hub_motor]
+    for m in motors:
+        bike = with_hub_motor(bike, m)
+    return with_posture(bike, posture, turn)
+
+
+def solve(bike, radius: float, speed: float | None = None, roll_deg: float | None = None,
+          turn: str = "left", roll: float | None = None, bank_deg: float = 0.0,
+          posture=None, hub_motor=None) -> SteadyResult:
+    """Solve one steady turn: radius [m] and either speed [m/s] or roll (``roll_deg`` or rad).
+
+    ``bike`` may be a :class:`Bike` or a name; ``bank_deg`` inclines the road toward the turn
+    centre; ``posture`` and ``hub_motor`` as in :func:`prepare`. See
+    :func:`cornering.steady.solve_turn`.
+    """
+    bike = prepare(bike, turn, posture, hub_motor)
     if roll_deg is not None:
         roll = math.radians(roll_deg)
     return solve_turn(bike, float(radius), speed=None if speed is None else float(speed),
-                      roll=roll, turn=turn)
+                      roll=roll, turn=turn, bank=math.radians(bank_deg))
 
 
 def simulate(bike, radius: float, speed: float, turn: str = "left", dt: float = 0.0005,
@@ -67,11 +84,13 @@ def compare(run, analytic: SteadyResult, tolerances: dict | None = None) -> list
 
 
 def write_maps(bike, outdir, n_radius: int = 60, n_speed: int = 60, turn: str = "left",
-               progress=None) -> list:
+               progress=None, bank_deg: float = 0.0, posture=None, hub_motor=None) -> list:
     """Compute the cornering maps and write ``map.csv`` and the PNG contour plots."""
     from .maps import compute_map
     from .plots import map_figures
-    m = compute_map(bike, n_radius=n_radius, n_speed=n_speed, turn=turn, progress=progress)
+    bike = prepare(bike, turn, posture, hub_motor)
+    m = compute_map(bike, n_radius=n_radius, n_speed=n_speed, turn=turn, progress=progress,
+                    bank=math.radians(bank_deg))
     outdir = Path(outdir)
     rows = []
     for r in m.rows():

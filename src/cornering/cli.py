@@ -81,6 +81,45 @@ def _turn_args(p, roll=True):
     p.add_argument("--right", action="store_true", help="right turn (default left)")
 
 
+def _finite(kind: str, unit: str):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{kind} must be a number of {unit}, got {text!r}")
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{kind} must be finite, got {text}")
+        return v
+    return parse
+
+
+def _variant_args(p):
+    g = p.add_argument_group("rider posture, road and hub motor")
+    g.add_argument("--rider-offset", type=_finite("rider offset", "m"), default=0.0,
+                   metavar="M", help="rider body shifted toward the inside of the turn [m]")
+    g.add_argument("--rider-lean", type=_finite("rider lean", "deg"), default=0.0,
+                   metavar="DEG", help="rider leaned into the turn relative to the frame [deg]")
+    g.add_argument("--rider-forward", type=_finite("rider forward shift", "m"), default=0.0,
+                   metavar="M", help="rider body shifted forward [m]")
+    g.add_argument("--rider-up", type=_finite("rider height shift", "m"), default=0.0,
+                   metavar="M", help="rider body shifted up [m]")
+    g.add_argument("--bank", type=_finite("bank", "deg"), default=0.0, metavar="DEG",
+                   help="road inclination toward the turn centre [deg]")
+    g.add_argument("--hub-motor", action="append", default=[], metavar="SPEC",
+                   help="WHEEL:MASS_KG:INERTIA_KGM2[:GEAR], e.g. rear:12:0.05 (repeatable)")
+
+
+def _variants(args):
+    """(posture, hub motors, bank_deg) from the command line."""
+    from .variants import Posture, parse_hub_motor
+    posture = Posture(offset=args.rider_offset, lean=math.radians(args.rider_lean),
+                      forward=args.rider_forward, up=args.rider_up)
+    motors = [parse_hub_motor(t) for t in args.hub_motor]
+    if abs(args.bank) >= 60:
+        raise CliError(f"--bank must be between -60 and 60 degrees, got {args.bank:g}")
+    return posture, motors, args.bank
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``cornering`` argument parser."""
     p = _Parser(prog="cornering", description="Motorcycle steady-state cornering: solver, "
@@ -95,6 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("solve", help="solve one steady turn")
     _add_bike(s)
     _turn_args(s)
+    _variant_args(s)
     s.add_argument("--json", action="store_true", help="print one JSON object")
 
     s = sub.add_parser("map", help="steady-state cornering maps over radius × speed")
@@ -103,6 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--n-radius", type=int, default=60, help="grid points in radius (default 60)")
     s.add_argument("--n-speed", type=int, default=60, help="grid points in speed (default 60)")
     s.add_argument("--right", action="store_true", help="right turn")
+    _variant_args(s)
 
     s = sub.add_parser("urdf", help="write the bike's URDF")
     _add_bike(s)
@@ -131,6 +172,7 @@ def _simulate_args(s):
     s.add_argument("--snapshot", metavar="FILE.png", help="rendered image of the bike")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--quiet", action="store_true", help="no progress line")
+    _variant_args(s)
 
 
 # --------------------------------------------------------------------------------------------
@@ -156,8 +198,9 @@ def cmd_solve(args) -> int:
     """Solve one turn and print it."""
     bike = _load(args)
     turn = "right" if args.right else "left"
-    res = api.solve(bike, args.radius, speed=args.speed,
-                    roll_deg=args.roll, turn=turn)
+    posture, motors, bank = _variants(args)
+    res = api.solve(bike, args.radius, speed=args.speed, roll_deg=args.roll, turn=turn,
+                    bank_deg=bank, posture=posture, hub_motor=motors)
     if args.json:
         from .report import steady_record, to_json
         print(to_json(steady_record(res)))
@@ -175,8 +218,10 @@ def cmd_map(args) -> int:
         raise CliError("--n-radius and --n-speed must be at least 2")
     bike = _load(args)
     t0 = time.perf_counter()
+    posture, motors, bank = _variants(args)
     paths = api.write_maps(bike, args.out, n_radius=args.n_radius, n_speed=args.n_speed,
-                           turn="right" if args.right else "left", progress=_progress("map"))
+                           turn="right" if args.right else "left", progress=_progress("map"),
+                           bank_deg=bank, posture=posture, hub_motor=motors)
     print(f"wrote {len(paths)} files to {args.out} in {time.perf_counter() - t0:.1f} s:")
     for p in paths:
         print(f"  {p}")

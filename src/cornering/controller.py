@@ -17,9 +17,13 @@ The loops, from the outside in:
 
        φ_t = atan(V_t²/(g R)) + k_pe·e + k_de·ė + k_ie·∫e
 
-   Linearised, ``ë ≈ −G·Δφ`` with ``G = g/cos²φ0`` (the lateral acceleration per radian of roll), so
-   the three gains place a triple pole at ``−ω_path``: ``k_de = 3ω/G``, ``k_pe = 3ω²/G``,
-   ``k_ie = ω³/G``. The correction is clamped to ``±path_authority``.
+   Linearised, ``ë ≈ −Ω² e − G·Δφ`` with ``G = g/cos²φ0`` (the lateral acceleration per radian of
+   roll) and ``Ω = V/R`` (at fixed roll and speed a wider circle needs less lateral acceleration:
+   a natural stiffness). The three gains place a triple pole at ``−ω``: ``k_de = 3ω/G``,
+   ``k_pe = (3ω² − Ω²)/G``, ``k_ie = ω³/G``, with ``ω = max(PATH_BANDWIDTH,
+   PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0``. Leaving the ``Ω²`` term out leaves a slow
+   real pole near ``−G k_ie/(G k_pe + Ω²)`` (a 12 s tail on the Venox at 50 m, measured). The
+   correction is clamped to ``±path_authority``.
 2. **Roll loop, "steer into the fall"** (simulation-findings.md, section 6)::
 
        δ_c = p/R + k1·(φ − φ_t) + k2·φ̇ + k3·∫(φ − φ_t)
@@ -58,15 +62,16 @@ K3_PER_S = 0.5
 #: Steering servo stiffness [N·m/rad] and damping [N·m·s/rad]; 300 N·m/rad excited the weave.
 SERVO_STIFFNESS = 150.0
 SERVO_DAMPING = 5.0
-#: Path loop bandwidth: triple pole at −ω [rad/s].
-PATH_BANDWIDTH = 0.35
+#: Path loop bandwidth: triple pole at −ω [rad/s], and its floor as a multiple of the yaw rate V/R.
+PATH_BANDWIDTH = 0.5
+PATH_BANDWIDTH_PER_YAW_RATE = 0.8
 #: Largest roll-target correction of the path loop [rad].
 PATH_AUTHORITY = math.radians(12.0)
 #: Largest steer command correction from the roll integral [rad].
 ROLL_INTEGRAL_LIMIT = math.radians(5.0)
 #: Speed loop time constants [s]: proportional, then integral.
-SPEED_TIME_CONSTANT = 1.0
-SPEED_INTEGRAL_TIME = 3.0
+SPEED_TIME_CONSTANT = 0.5
+SPEED_INTEGRAL_TIME = 1.5
 #: Largest drive torque correction from the speed integral, as a multiple of m g r_r [N·m / N·m].
 SPEED_INTEGRAL_LIMIT = 0.3
 #: Largest steering command away from p/R [rad] (keeps the servo from slamming the fork).
@@ -146,7 +151,8 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
         raise ValueError(f"radius and speed must be positive, got {radius!r}, {speed!r}")
     roll_ff = math.atan(speed * speed / (gravity * radius))
     g_lat = gravity / math.cos(roll_ff) ** 2          # d(a_lat)/dφ [m/s² per rad]
-    w = PATH_BANDWIDTH
+    yaw_rate = speed / radius
+    w = max(PATH_BANDWIDTH, PATH_BANDWIDTH_PER_YAW_RATE * yaw_rate)
     froude = speed * speed / (gravity * wheelbase)
     k1 = max(K1_MIN, K1_FROUDE / froude)
     m_eff = mass + spin_inertia_sum / (rear_radius * rear_radius)
@@ -154,7 +160,7 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
     mgr = mass * gravity * rear_radius
     return ControllerGains(
         roll_ff=roll_ff, steer_ff=wheelbase / radius,
-        k_pe=3.0 * w * w / g_lat, k_de=3.0 * w / g_lat, k_ie=w ** 3 / g_lat,
+        k_pe=(3.0 * w * w - yaw_rate * yaw_rate) / g_lat, k_de=3.0 * w / g_lat, k_ie=w ** 3 / g_lat,
         path_authority=PATH_AUTHORITY,
         k1=k1, k2=K2_S, k3=K3_PER_S, roll_integral_limit=ROLL_INTEGRAL_LIMIT,
         servo_stiffness=SERVO_STIFFNESS, servo_damping=SERVO_DAMPING,

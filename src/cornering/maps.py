@@ -67,20 +67,21 @@ def _feasible(vd: VehicleData, x, det):
     return ok
 
 
-def _solve_points(vd, R, V, D, progress=None):
+def _solve_points(vd, R, V, D, progress=None, bank=0.0):
     """Solve a flat batch of turns; returns (Newton batch, details, feasible mask)."""
     if progress:
         progress(0, 1)
-    sol = newton(vd, R, D, V=V)
+    sol = newton(vd, R, D, V=V, bank=bank)
     x = sol.x[:, :N_UNKNOWNS]
-    _, det = evaluate(vd, x, R, V, D)
+    _, det = evaluate(vd, x, R, V, D, bank)
     ok = sol.converged & _feasible(vd, x, det)
     if progress:
         progress(1, 1)
     return sol, det, ok
 
 
-def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: float = 1e-3):
+def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: float = 2e-3,
+                 bank: float = 0.0):
     """Largest feasible speed [m/s] at each radius, by bisection vectorised over radii.
 
     ``v_lo`` must be feasible and ``v_hi`` infeasible at each radius (arrays); radii where
@@ -95,7 +96,7 @@ def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: flo
     while live.any() and np.max((hi - lo)[live] / lo[live]) > rel_tol:
         idx = np.nonzero(live)[0]
         mid = 0.5 * (lo[idx] + hi[idx])
-        _, _, ok = _solve_points(vd, radii[idx], mid, D[idx])
+        _, _, ok = _solve_points(vd, radii[idx], mid, D[idx], bank=bank)
         lo[idx] = np.where(ok, mid, lo[idx])
         hi[idx] = np.where(ok, hi[idx], mid)
         live &= (hi - lo) > rel_tol * np.where(np.isfinite(lo), lo, 1.0)
@@ -103,7 +104,7 @@ def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: flo
 
 
 def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed: int = 60,
-                turn: str = "left", progress=None) -> CorneringMap:
+                turn: str = "left", progress=None, bank: float = 0.0) -> CorneringMap:
     """Solve the steady turn on a grid of radius [m] × speed [m/s].
 
     By default the radii are log-spaced over 5–300 m and the speeds linear up to 120 km/h,
@@ -120,7 +121,7 @@ def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed
     R = np.tile(radius, ns)
     V = np.repeat(speed, nr)
     D = np.full(R.size, d)
-    sol, det, ok = _solve_points(vd, R, V, D, progress)
+    sol, det, ok = _solve_points(vd, R, V, D, progress, bank)
     x = sol.x[:, :N_UNKNOWNS]
     xi = np.array([steering_ratio(det, i, R[i], d)[0] if ok[i] else np.nan
                    for i in range(R.size)])
@@ -138,7 +139,7 @@ def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed
     above = [speed[speed > v] for v in v_lo]
     v_hi = np.array([a.min() if np.isfinite(v) and a.size else np.nan
                      for v, a in zip(v_lo, above)])
-    max_speed = limit_speeds(bike, radius, v_lo, v_hi, turn)
+    max_speed = limit_speeds(bike, radius, v_lo, v_hi, turn, bank=bank)
     # radii feasible up to the top of the grid keep the grid's top speed as a lower bound
     max_speed = np.where(np.isnan(v_hi) & np.isfinite(v_lo), v_lo, max_speed)
     return CorneringMap(bike.name, radius, speed, conv, feas, outside, max_speed=max_speed,

@@ -219,16 +219,49 @@ class Wheel:
     tyre: tyre_law.TyreParams
     mass_defaulted: bool = False
     tyre_ref: str = ""
+    motor_mass: float = 0.0        #: hub motor mass at the wheel centre [kg]
+    motor_inertia: float = 0.0     #: hub motor rotor inertia about its own axis [kg·m²]
+    motor_gear: float = 1.0        #: rotor speed / wheel speed (1: direct drive)
 
     @property
     def crown_radius(self) -> float:
         """Tyre crown radius t = r − ρ [m]."""
         return self.radius - self.torus_radius
 
+    @property
+    def geared_motor(self) -> bool:
+        """A hub motor whose rotor turns at another speed than the wheel."""
+        return self.motor_inertia > 0 and self.motor_gear != 1.0
+
+    @property
+    def spin_momentum_inertia(self) -> float:
+        """Spin angular momentum per unit wheel spin rate [kg·m²]: I_w + G·I_motor."""
+        return self.spin_inertia + self.motor_gear * self.motor_inertia
+
     def body(self, name: str) -> RigidBody:
-        """The wheel as a rigid body in the reference configuration (axle along y)."""
-        inertia = np.diag([self.transverse_inertia, self.spin_inertia, self.transverse_inertia])
-        return RigidBody(name, self.mass, self.centre, inertia)
+        """The wheel as a rigid body in the reference configuration (axle along y).
+
+        A hub motor's mass sits at the centre; a direct-drive rotor spins with the wheel and is
+        included. A geared rotor is a body of its own (:meth:`rotor_body`); half the motor mass
+        is carried by it.
+        """
+        spin, trans, mass = self.spin_inertia, self.transverse_inertia, self.mass
+        if self.motor_mass or self.motor_inertia:
+            if self.geared_motor:
+                mass += 0.5 * self.motor_mass
+            else:
+                mass += self.motor_mass
+                spin += self.motor_inertia
+                trans += 0.5 * self.motor_inertia
+        inertia = np.diag([trans, spin, trans])
+        return RigidBody(name, mass, self.centre, inertia)
+
+    def rotor_body(self, name: str) -> RigidBody | None:
+        """The geared hub-motor rotor as a body (spinning at ``motor_gear`` × the wheel)."""
+        if not self.geared_motor:
+            return None
+        i = self.motor_inertia
+        return RigidBody(name, 0.5 * self.motor_mass, self.centre, np.diag([i / 2, i, i / 2]))
 
 
 @dataclass(frozen=True)
@@ -249,6 +282,7 @@ class RiderBody:
     name: str
     body: RigidBody
     source: str
+    pivot: np.ndarray | None = None   #: point the rider leans about (reference frame) [m]
 
 
 @dataclass(frozen=True)
@@ -286,8 +320,9 @@ class Bike:
     # ---- assemblies, as built ------------------------------------------------------------
     @property
     def front(self) -> RigidBody:
-        """Front assembly as built: fork and front wheel."""
-        return combine("front", [self.fork, self.front_wheel.body("front_wheel")])
+        """Front assembly as built: fork and front wheel (and a geared hub-motor rotor)."""
+        return combine("front", [self.fork, self.front_wheel.body("front_wheel")]
+                       + _rotor(self.front_wheel, "front_rotor"))
 
     @property
     def rear_body(self) -> RigidBody:
@@ -297,8 +332,9 @@ class Bike:
 
     @property
     def rear(self) -> RigidBody:
-        """Rear assembly as built: rear frame, rider and rear wheel."""
-        return combine("rear", [self.rear_body, self.rear_wheel.body("rear_wheel")])
+        """Rear assembly as built: rear frame, rider and rear wheel (and a geared rotor)."""
+        return combine("rear", [self.rear_body, self.rear_wheel.body("rear_wheel")]
+                       + _rotor(self.rear_wheel, "rear_rotor"))
 
     @property
     def total(self) -> RigidBody:
@@ -326,6 +362,10 @@ class Bike:
         out["fork"] = self.fork
         out["front_wheel"] = self.front_wheel.body("front_wheel")
         out["rear_wheel"] = self.rear_wheel.body("rear_wheel")
+        for side, wheel in (("front", self.front_wheel), ("rear", self.rear_wheel)):
+            rotor = wheel.rotor_body(f"{side}_rotor")
+            if rotor is not None:
+                out[rotor.name] = rotor
         return out
 
     # ---- derived geometry ----------------------------------------------------------------
@@ -348,6 +388,11 @@ class Bike:
         """Point of the steering axis at height ``z`` in the reference configuration [m]."""
         s = self.steer_axis
         return self.steer_axis_point + (z / s[2]) * s
+
+
+def _rotor(wheel: Wheel, name: str) -> list:
+    rotor = wheel.rotor_body(name)
+    return [rotor] if rotor is not None else []
 
 
 def static_loads(total: RigidBody, wheelbase: float, g: float = GRAVITY) -> tuple[float, float]:
@@ -420,7 +465,12 @@ def _load_rider(source, r: _Reader) -> RiderBody:
     problem = inertia_problem(inertia)
     if problem:
         rr.fail("inertia_kgm2", problem)
-    return RiderBody(rr.text("name", name), RigidBody("rider", mass, com, inertia), str(path))
+    pivot = np.array([com[0], 0.0, com[2] - 0.25])
+    if rr.has("lean_pivot"):
+        pv = rr.sub("lean_pivot")
+        pivot = np.array([pv.num("x_m"), 0.0, pv.num("z_m", positive=True)])
+    return RiderBody(rr.text("name", name), RigidBody("rider", mass, com, inertia), str(path),
+                     pivot)
 
 
 def _wheel_defaults(r: _Reader, radius: float, crown: float, spin: float, cap_mass: float):

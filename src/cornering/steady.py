@@ -39,6 +39,7 @@ import numpy as np
 
 from . import tyre as tl
 from .contact import torus_contact
+from .surface import CONTACT_PASSES
 from .params import Bike
 
 EZ = np.array([0.0, 0.0, 1.0])
@@ -125,26 +126,53 @@ class VehicleData:
         return cls(bike.gravity, fr.mass, rr.mass, fr.com, rr.com, fr.inertia, rr.inertia,
                    bike.steer_axis_point, bike.steer_axis, fw.centre, rw.centre,
                    fw.torus_radius, fw.crown_radius, rw.torus_radius, rw.crown_radius,
-                   fw.spin_inertia, rw.spin_inertia, fw.tyre, rw.tyre, bike.wheelbase,
+                   fw.spin_momentum_inertia, rw.spin_momentum_inertia, fw.tyre, rw.tyre,
+                   bike.wheelbase,
                    fr.mass + rr.mass)
 
 
-def kinematics(vd: VehicleData, psi, phi, delta, mu):
+def _cone_normals(points, centre, bank):
+    """Normals of the banked-turn cone (flat where bank = 0) at points (n, 3)."""
+    rel = points[:, :2] - centre[:, :2]
+    rho = np.hypot(rel[:, 0], rel[:, 1])
+    sb, cb = np.sin(bank), np.cos(bank)
+    return np.column_stack([-sb * rel[:, 0] / rho, -sb * rel[:, 1] / rho, cb])
+
+
+def _cone_height(points, centre, radius, bank):
+    rel = points[:, :2] - centre[:, :2]
+    return (np.hypot(rel[:, 0], rel[:, 1]) - radius) * np.tan(bank)
+
+
+def _contact(centre_w, axis_w, rho, t, turn_centre, bank):
+    n = _cone_normals(centre_w, turn_centre, bank)
+    for _ in range(CONTACT_PASSES - 1):
+        n = _cone_normals(torus_contact(centre_w, axis_w, rho, t, n).point, turn_centre, bank)
+    return torus_contact(centre_w, axis_w, rho, t, n), n
+
+
+def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None):
     """World pose of both assemblies and both contacts for the given attitude (batched).
 
-    The rear contact point is placed at the origin. Returns a dict of arrays.
+    The rear contact point is placed at the origin, on the road; the road is flat, or with
+    ``bank`` a cone about the vertical axis through the turn centre (0, d·R, 0). Returns a dict
+    of arrays.
     """
     n = psi.shape[0]
+    if R is None:
+        R, d, bank = np.full(n, 1e9), np.ones(n), np.zeros(n)
+    bank = np.zeros(n) if bank is None else np.broadcast_to(bank, (n,))
+    turn_centre = np.zeros((n, 3))
+    turn_centre[:, 1] = d * R
     R_r = _rot_z(psi) @ _rot_x(-phi) @ _rot_y(mu)
     R_s = _rot_axis(vd.axis, delta)
     R_f = R_r @ R_s
-    normal = np.broadcast_to(EZ, (n, 3))
     a_r = R_r[:, :, 1]
     a_f = R_f[:, :, 1]
     # place the rear wheel so that its contact is at the origin: P = c + rho u - t n
-    zero = np.zeros((n, 3))
-    rc0 = torus_contact(zero, a_r, vd.rho_r, vd.t_r, normal)
-    c_rw = -rc0.point  # c = P - (rho u - t n) with P = 0
+    n_r = _cone_normals(np.zeros((n, 3)), turn_centre, bank)
+    rc0 = torus_contact(np.zeros((n, 3)), a_r, vd.rho_r, vd.t_r, n_r)
+    c_rw = -rc0.point
     origin = c_rw - _mv(R_r, np.broadcast_to(vd.wc_r, (n, 3)))
 
     def front_point(x_ref):
@@ -152,17 +180,18 @@ def kinematics(vd: VehicleData, psi, phi, delta, mu):
         return origin + _mv(R_r, local)
 
     c_fw = front_point(vd.wc_f)
-    rear_contact = torus_contact(c_rw, a_r, vd.rho_r, vd.t_r, normal)
-    front_contact = torus_contact(c_fw, a_f, vd.rho_f, vd.t_f, normal)
+    rear_contact = torus_contact(c_rw, a_r, vd.rho_r, vd.t_r, n_r)
+    front_contact, n_f = _contact(c_fw, a_f, vd.rho_f, vd.t_f, turn_centre, bank)
+    front_gap = front_contact.point[:, 2] - _cone_height(front_contact.point, turn_centre, R, bank)
     return dict(
-        R_r=R_r, R_f=R_f, a_r=a_r, a_f=a_f, c_rw=c_rw, c_fw=c_fw, normal=normal,
+        R_r=R_r, R_f=R_f, a_r=a_r, a_f=a_f, c_rw=c_rw, c_fw=c_fw, n_r=n_r, n_f=n_f,
         com_r=origin + _mv(R_r, np.broadcast_to(vd.c_r, (n, 3))),
         com_f=front_point(vd.c_f),
         I_r=R_r @ vd.I_r @ np.swapaxes(R_r, 1, 2),
         I_f=R_f @ vd.I_f @ np.swapaxes(R_f, 1, 2),
         axis_w=_mv(R_r, np.broadcast_to(vd.axis, (n, 3))),
         axis_pt=origin + _mv(R_r, np.broadcast_to(vd.axis_point, (n, 3))),
-        rc=rear_contact, fc=front_contact,
+        rc=rear_contact, fc=front_contact, front_gap=front_gap,
     )
 
 
@@ -179,14 +208,15 @@ def _tyre(p: tl.TyreParams, contact, v_point, load, fx):
     return slip, gamma, fy, m_align, m_twist, m_roll
 
 
-def evaluate(vd: VehicleData, x, R, V, d):
+def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
     """Residuals and every intermediate quantity at state ``x`` (n, 9) (internal signs).
 
-    ``R``, ``V`` and ``d`` are arrays (n,). Returns ``(residual (n, 9), details dict)``.
+    ``R``, ``V`` and ``d`` are arrays (n,), ``bank`` [rad] a scalar or array. Returns
+    ``(residual (n, 9), details dict)``.
     """
     psi, phi, delta, mu = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
     nf, nr, sr, sf, tau = x[:, 4], x[:, 5], x[:, 6], x[:, 7], x[:, 8]
-    k = kinematics(vd, psi, phi, delta, mu)
+    k = kinematics(vd, psi, phi, delta, mu, R, d, bank)
     n = x.shape[0]
     omega = d * V / R
     w = omega[:, None] * EZ
@@ -207,12 +237,12 @@ def evaluate(vd: VehicleData, x, R, V, d):
     slip_r, gam_r, fy_r, mal_r, mtw_r, mrr_r = tr
     slip_f, gam_f, fy_f, mal_f, mtw_f, mrr_f = tf
 
-    nvec = k["normal"]
-    F_r = nr[:, None] * nvec + sr[:, None] * rc.forward + fy_r[:, None] * rc.lateral
-    F_f = nf[:, None] * nvec + sf[:, None] * fc.forward + fy_f[:, None] * fc.lateral
+    n_r, n_f = k["n_r"], k["n_f"]
+    F_r = nr[:, None] * n_r + sr[:, None] * rc.forward + fy_r[:, None] * rc.lateral
+    F_f = nf[:, None] * n_f + sf[:, None] * fc.forward + fy_f[:, None] * fc.lateral
     # tyre moments on the wheels: about the normal, and rolling resistance about the axle
-    M_r = (mal_r + mtw_r)[:, None] * nvec - mrr_r[:, None] * k["a_r"]
-    M_f = (mal_f + mtw_f)[:, None] * nvec - mrr_f[:, None] * k["a_f"]
+    M_r = (mal_r + mtw_r)[:, None] * n_r - mrr_r[:, None] * k["a_r"]
+    M_f = (mal_f + mtw_f)[:, None] * n_f - mrr_f[:, None] * k["a_f"]
 
     g_vec = np.array([0.0, 0.0, -vd.g])
     acc_f = -omega[:, None] ** 2 * (k["com_f"] - centre) * np.array([1.0, 1.0, 0.0])
@@ -233,11 +263,11 @@ def evaluate(vd: VehicleData, x, R, V, d):
         gravity=-_dot(_cross(k["com_f"] - q, vd.m_f * np.broadcast_to(g_vec, (n, 3))), s),
         inertial=_dot(_cross(k["com_f"] - q, vd.m_f * acc_f) + _cross(w, Hf_body), s),
         gyroscopic=_dot(_cross(w, Hf_spin), s),
-        normal_load=-_dot(_cross(fc.point - q, nf[:, None] * nvec), s),
+        normal_load=-_dot(_cross(fc.point - q, nf[:, None] * n_f), s),
         lateral_force=-_dot(_cross(fc.point - q, fy_f[:, None] * fc.lateral), s),
         longitudinal_force=-_dot(_cross(fc.point - q, sf[:, None] * fc.forward), s),
-        aligning_moment=-mal_f * _dot(nvec, s),
-        twisting_moment=-mtw_f * _dot(nvec, s),
+        aligning_moment=-mal_f * _dot(n_f, s),
+        twisting_moment=-mtw_f * _dot(n_f, s),
         # rolling resistance acts about the front axle, which is normal to the steering axis:
         # it has no part in the steering torque
     )
@@ -251,7 +281,7 @@ def evaluate(vd: VehicleData, x, R, V, d):
         moment / (mg * vd.wheelbase),
         steer_eq / (mg * vd.wheelbase),
         spin_eq / (mg * vd.wheelbase),
-        fc.point[:, 2] / vd.wheelbase,
+        k["front_gap"] / vd.wheelbase,
     ])
     details = dict(
         kin=k, omega=omega, centre=centre, spin_f=spin_f, spin_r=spin_r,
@@ -314,7 +344,8 @@ def _unpack(z, phi_fixed, V_fixed, d, free_speed):
     return x, V
 
 
-def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter=30) -> _Batch:
+def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter=30,
+           bank=None) -> _Batch:
     """Solve many turns at once by damped Newton with a finite-difference Jacobian.
 
     Exactly one of ``V`` (speed [m/s], arrays (n,)) or ``phi`` (into-turn roll [rad]) is given.
@@ -322,6 +353,8 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter
     free_speed = V is None
     R = np.asarray(R, dtype=float)
     d = np.asarray(d, dtype=float)
+    bank = np.zeros(R.shape) if bank is None else np.broadcast_to(
+        np.asarray(bank, dtype=float), R.shape)
     if free_speed:
         phi = np.asarray(phi, dtype=float)
         V_guess = np.sqrt(vd.g * R * np.tan(np.abs(phi)))
@@ -341,7 +374,7 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter
     def F(zz, mask):
         xx, VV = _unpack(zz, phi[mask] if free_speed else None,
                          None if free_speed else V[mask], d[mask], free_speed)
-        r, _ = evaluate(vd, xx, R[mask], VV, d[mask])
+        r, _ = evaluate(vd, xx, R[mask], VV, d[mask], bank[mask])
         return r
 
     n = R.shape[0]
@@ -451,6 +484,7 @@ class SteadyResult:
     limit: str | None = None
     max_feasible_speed: float | None = None
     warnings: tuple = ()
+    bank: float = 0.0
     bodies: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -538,7 +572,8 @@ def _roll_limit_text(phi):
     return f"roll {math.degrees(phi):.1f} deg is beyond the tyre crown's reach"
 
 
-def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, warnings=()):
+def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, warnings=(),
+            bank=0.0):
     x = x_full[:, :N_UNKNOWNS]
     V = x_full[i, N_UNKNOWNS]
     di = float(d[i])
@@ -583,7 +618,7 @@ def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, war
         com_radius=com_radius, com_speed=abs(omega) * com_radius,
         steering_ratio=xi, steering_class=cls, converged=bool(conv[i]),
         residual=float(res_norm[i]), iterations=int(iters[i]), feasible=bool(feasible),
-        limit=limit, warnings=tuple(warn), bodies=bodies,
+        limit=limit, warnings=tuple(warn), bank=float(bank), bodies=bodies,
     )
 
 
@@ -594,7 +629,7 @@ def _direction(turn: str) -> float:
     return 1.0 if t == "left" else -1.0
 
 
-def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None):
+def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None, bank=0.0):
     """Solve many turns at once: arrays of radius [m] and speed [m/s] (or into-turn roll [rad]).
 
     Returns ``(x_full (n, 10) with the speed last, residual norms, iterations, converged,
@@ -605,11 +640,11 @@ def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None)
     d = np.full(R.shape, _direction(turn))
     if speed is not None:
         V = np.broadcast_to(np.asarray(speed, dtype=float), R.shape).copy()
-        b = newton(vd, R, d, V=V)
+        b = newton(vd, R, d, V=V, bank=bank)
     else:
         phi = np.broadcast_to(np.asarray(roll, dtype=float), R.shape).copy()
-        b = newton(vd, R, d, phi=phi)
-    _, det = evaluate(vd, b.x[:, :N_UNKNOWNS], R, b.x[:, N_UNKNOWNS], d)
+        b = newton(vd, R, d, phi=phi, bank=bank)
+    _, det = evaluate(vd, b.x[:, :N_UNKNOWNS], R, b.x[:, N_UNKNOWNS], d, bank)
     return b, det, R, d, vd
 
 
@@ -625,7 +660,7 @@ def _check_inputs(radius, speed, roll):
 
 
 def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: float | None = None,
-               turn: str = "left", find_limit: bool = True) -> SteadyResult:
+               turn: str = "left", find_limit: bool = True, bank: float = 0.0) -> SteadyResult:
     """Solve one steady turn.
 
     Parameters
@@ -642,6 +677,9 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
         Direction of the turn.
     find_limit : bool
         When the turn is not held, search the largest feasible speed at this radius.
+    bank : float
+        Road inclination [rad], positive toward the turn centre: the road is a cone about the
+        turn axis; roll and pitch stay relative to the vertical, cambers to the road normal.
 
     Returns
     -------
@@ -650,16 +688,18 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
         turn is not held.
     """
     _check_inputs(radius, speed, roll)
-    b, det, R, d, vd = solve_batch(bike, radius, speed=speed, roll=roll, turn=turn)
-    out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0)
+    if not (math.isfinite(bank) and abs(bank) < math.radians(60)):
+        raise ValueError(f"bank must be between -60 and 60 degrees, got {math.degrees(bank):g}")
+    b, det, R, d, vd = solve_batch(bike, radius, speed=speed, roll=roll, turn=turn, bank=bank)
+    out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0, bank=bank)
     if not out.ok:
         limit = out.limit
         v_target = out.speed if speed is not None else math.sqrt(
             bike.gravity * radius * math.tan(roll))
-        vmax = max_feasible_speed(bike, radius, turn, v_hint=v_target, vd=vd) if find_limit \
-            else None
+        vmax = max_feasible_speed(bike, radius, turn, v_hint=v_target, vd=vd, bank=bank) \
+            if find_limit else None
         if limit is None:
-            limit = _diagnose(bike, vd, radius, turn, vmax, v_target)
+            limit = _diagnose(bike, vd, radius, turn, vmax, v_target, bank)
         out = _replace(out, limit=limit, max_feasible_speed=vmax)
     return out
 
@@ -669,19 +709,19 @@ def _replace(res: SteadyResult, **kw) -> SteadyResult:
     return replace(res, **kw)
 
 
-def _feasible_at(bike, vd, radius, V, turn, x0=None):
+def _feasible_at(bike, vd, radius, V, turn, x0=None, bank=0.0):
     R = np.array([float(radius)])
     d = np.array([_direction(turn)])
-    b = newton(vd, R, d, V=np.array([float(V)]), x0=x0)
+    b = newton(vd, R, d, V=np.array([float(V)]), x0=x0, bank=bank)
     if not b.converged[0]:
         return False, None, None
-    _, det = evaluate(vd, b.x[:, :N_UNKNOWNS], R, b.x[:, N_UNKNOWNS], d)
+    _, det = evaluate(vd, b.x[:, :N_UNKNOWNS], R, b.x[:, N_UNKNOWNS], d, bank)
     ok, limit = _feasibility(vd, b.x[:, :N_UNKNOWNS], det, 0, float(d[0]))
     return ok, b.x[:, :N_UNKNOWNS], limit
 
 
 def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: float = 30.0,
-                       vd=None, rel_tol: float = 1e-3) -> float | None:
+                       vd=None, rel_tol: float = 1e-3, bank: float = 0.0) -> float | None:
     """Largest speed [m/s] at which a steady turn of this radius is held, by continuation.
 
     Walks up from a slow, surely feasible speed with the previous solution as the initial guess,
@@ -689,7 +729,7 @@ def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: fl
     """
     vd = vd or VehicleData.from_bike(bike)
     v = min(0.3 * math.sqrt(bike.gravity * radius), v_hint)
-    ok, x, _ = _feasible_at(bike, vd, radius, v, turn)
+    ok, x, _ = _feasible_at(bike, vd, radius, v, turn, bank=bank)
     if not ok:
         return None
     lo, x_lo = v, x
@@ -699,14 +739,14 @@ def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: fl
         v_next = lo * step
         if v_next > 300:
             return lo
-        ok, x, _ = _feasible_at(bike, vd, radius, v_next, turn, x0=x_lo)
+        ok, x, _ = _feasible_at(bike, vd, radius, v_next, turn, x0=x_lo, bank=bank)
         if ok:
             lo, x_lo = v_next, x
         else:
             hi = v_next
     while (hi - lo) > rel_tol * lo:
         mid = 0.5 * (lo + hi)
-        ok, x, _ = _feasible_at(bike, vd, radius, mid, turn, x0=x_lo)
+        ok, x, _ = _feasible_at(bike, vd, radius, mid, turn, x0=x_lo, bank=bank)
         if ok:
             lo, x_lo = mid, x
         else:
@@ -714,14 +754,14 @@ def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: fl
     return lo
 
 
-def _diagnose(bike, vd, radius, turn, vmax, v_target):
+def _diagnose(bike, vd, radius, turn, vmax, v_target, bank=0.0):
     """Name the limit when Newton found no solution: look just below the largest feasible speed."""
     if vmax is None:
         return "no steady turn exists even at low speed"
-    ok, x, _ = _feasible_at(bike, vd, radius, vmax, turn)
+    ok, x, _ = _feasible_at(bike, vd, radius, vmax, turn, bank=bank)
     R = np.array([float(radius)])
     d = np.array([_direction(turn)])
-    _, det = evaluate(vd, x, R, np.array([vmax]), d)
+    _, det = evaluate(vd, x, R, np.array([vmax]), d, bank)
     utils = []
     for side, p, load, fx in (("front", vd.tyre_f, x[0, 4], x[0, 7]),
                               ("rear", vd.tyre_r, x[0, 5], x[0, 6])):

@@ -1,0 +1,1041 @@
+"""The multibody simulation of a steady turn: pybullet, our tyre law, a closed-loop rider.
+
+The bike is the URDF of :mod:`urdf_gen` (as-built mass properties, no collision shapes). Each
+physics step, for each wheel, plain-Python code (tuples and :mod:`math`; small numpy is ~50× slower
+per call, pybullet-notes.md) evaluates:
+
+* the torus contact on the surface (:func:`cornering.contact.torus_contact_scalar`): contact point
+  P, forward f = unit(a × n), lateral l = n × f, camber γ;
+* the penetration ``δ_n = (h(P) − P_z)·n_z`` along the normal and the patch point on the road
+  surface ``P_s = P + δ_n n``, where every force acts;
+* the transport velocity ``v_P = v_c + ω_carrier × (P_s − c)`` of the contact point (the point fixed
+  in the wheel's carrier, the fork or the rear frame, that is at the patch:
+  ``ω_carrier = ω_wheel − ω_s a`` with ω_s the axle joint rate);
+* the normal load of the radial spring-damper ``N = k δ_n + c (−v_P·n)``, zero when ``δ_n ≤ 0``
+  and clipped at ≥ 0;
+* the slip angle ``λ = atan2(−v_P·l, v_P·f)``;
+* the longitudinal slip ``κ = −v_s / max(|v_P·f|, KAPPA_SPEED_FLOOR)``, with the carcass slip velocity
+  ``v_s = (v_c + ω_wheel × (P_s − c))·f`` (equivalently ``κ = (ω_s r_e − v_x)/|v_x|`` with r_e the
+  loaded rolling radius);
+* ``F_x`` from :func:`cornering.tyre.longitudinal_force`, then ``F_y`` from
+  :func:`cornering.tyre.lateral_force` with that ``F_x`` (friction ellipse);
+* the force ``N n + F_x f + F_y l`` applied at ``P_s`` in WORLD_FRAME to the wheel link;
+* the tyre's moments about n, aligning ``−t F_y`` and twisting ``M1 γ``, and the rolling-resistance
+  moment ``f N r_e`` about the axle opposing spin, as one external torque on the wheel.
+
+The controller (:mod:`cornering.controller`) applies only a steering torque (a joint torque on
+``steer``, equal and opposite on fork and rear frame) and a rear drive torque (a joint torque on
+``rear_axle``). The run stops when :mod:`cornering.settle` says it has settled, capsized or
+diverged, or at the time limit; the result carries the window means.
+
+Frames and signs: the world is z up, the turn centre C is at ``(0, d·R, 0)`` (d = +1 left, −1
+right), and the rear contact starts at the origin heading +x. Reported angles, slips, lateral
+forces, cambers and the steering torque are "into the turn" (d times the left-positive value);
+pitch is positive nose down. Speed and radius are those of the rear contact patch point: its
+horizontal speed and its horizontal distance from C.
+
+The pybullet setup overrides the defaults that spoil a motorcycle run (pybullet-notes.md): joint
+motors off, no link damping, velocity clamp raised, inertia from the file, links in file order,
+and the link state read with forward kinematics (without it, ``getLinkState`` after a step returns
+the previous step's pose with velocities in a stale frame: a one-step lag, measured).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable, Protocol
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import tyre as tyre_law
+from .contact import torus_contact_scalar
+from .controller import ControllerGains, RiderController, default_gains
+from .params import Bike
+from .settle import WATCHED, SettleThresholds, check_failure, check_settled, window_stats
+
+__all__ = ["SimConfig", "SimResult", "FlatSurface", "Surface", "simulate_turn",
+           "render_snapshot", "free_flight", "MAX_DT", "STATE_KEYS"]
+
+#: Largest accepted physics time step [s]: at 1 ms the explicit gyroscopic term makes fast-spinning
+#: wheels gain energy (pybullet-notes.md).
+MAX_DT = 5.0e-4
+#: Default radial tyre stiffness [N/m] and damping [N·s/m] (simulation-findings.md, section 4).
+TYRE_STIFFNESS = 2.0e6
+TYRE_DAMPING = 1.2e4
+#: Floor of the speed in the longitudinal slip's denominator [m/s].
+KAPPA_SPEED_FLOOR = 1.0
+#: Spin rate below which the rolling-resistance moment fades linearly to zero [rad/s].
+SPIN_SIGN_RATE = 1.0
+#: pybullet velocity clamp per coordinate (default 100) [m/s, rad/s].
+MAX_JOINT_VELOCITY = 1000.0
+#: Period of the settle checks [s] and of the progress callback [s].
+SETTLE_CHECK_PERIOD = 0.1
+PROGRESS_PERIOD = 1.0
+#: Search range of the initial pitch [rad].
+PITCH_SEARCH = 0.5
+#: Camera for :func:`render_snapshot`: distance behind and outside the bike [m], height [m].
+CAMERA_BEHIND_M = 4.2
+CAMERA_OUTSIDE_M = 2.2
+CAMERA_HEIGHT_M = 1.0
+CAMERA_FOV_DEG = 45.0
+
+INIT_MODES = ("guess", "upright", "analytic")
+
+#: Keys of :attr:`SimResult.state`, the window means.
+STATE_KEYS = ("roll", "steer", "kinematic_steer", "pitch", "slip_front", "slip_rear",
+              "camber_front", "camber_rear", "normal_load_front", "normal_load_rear",
+              "lateral_force_front", "lateral_force_rear", "longitudinal_force_front",
+              "drive_force", "drive_torque", "steer_torque", "yaw_rate", "lateral_accel",
+              "radius", "speed", "com_radius", "com_speed")
+#: Extra history keys (controller internals and diagnostics).
+EXTRA_KEYS = ("roll_target", "steer_command", "kinetic_energy", "total_energy")
+STD_KEYS = WATCHED
+
+
+# --------------------------------------------------------------------------------------------
+# Surface
+# --------------------------------------------------------------------------------------------
+
+class Surface(Protocol):
+    """The road: height and unit normal at a horizontal position (world frame, SI)."""
+
+    def height(self, x: float, y: float) -> float:
+        """Surface height z at (x, y) [m]."""
+
+    def normal(self, x: float, y: float) -> tuple:
+        """Unit surface normal at (x, y), pointing up, as a 3-tuple."""
+
+
+@dataclass(frozen=True)
+class FlatSurface:
+    """A horizontal plane at height ``z0`` [m]."""
+
+    z0: float = 0.0
+
+    def height(self, x: float, y: float) -> float:
+        """Height of the plane [m]."""
+        return self.z0
+
+    def normal(self, x: float, y: float) -> tuple:
+        """The vertical (0, 0, 1)."""
+        return (0.0, 0.0, 1.0)
+
+
+# --------------------------------------------------------------------------------------------
+# Configuration and result
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Settings of one simulated turn (SI).
+
+    Attributes
+    ----------
+    dt : float
+        Physics step [s], at most :data:`MAX_DT`.
+    duration : float
+        Time limit [s] of simulated time.
+    settle_window : float
+        Trailing window of the settle check [s].
+    settle_min_time : float
+        No "settled" verdict before this time [s].
+    tyre_stiffness, tyre_damping : float
+        Radial spring [N/m] and damper [N·s/m] of each tyre.
+    init : {"guess", "upright", "analytic"}
+        Initial state: roll atan(V²/gR) and steer p/R on the circle; upright and straight along
+        the circle's tangent; or the steady-state solver's pose (the only use of the solver).
+    separate_rider : bool
+        Rider as a link of its own (same assemblies either way).
+    gui : bool
+        pybullet GUI instead of DIRECT.
+    record_every : float
+        History sample period [s] (rounded to a whole number of steps).
+    thresholds : SettleThresholds
+        Settling and failure thresholds.
+    gains : ControllerGains or None
+        Controller gains; None gives :func:`cornering.controller.default_gains`.
+    surface : Surface
+        The road.
+    """
+
+    dt: float = 5.0e-4
+    duration: float = 60.0
+    settle_window: float = 2.0
+    settle_min_time: float = 4.0
+    tyre_stiffness: float = TYRE_STIFFNESS
+    tyre_damping: float = TYRE_DAMPING
+    init: str = "guess"
+    separate_rider: bool = False
+    gui: bool = False
+    record_every: float = 0.01
+    thresholds: SettleThresholds = field(default_factory=SettleThresholds)
+    gains: ControllerGains | None = None
+    surface: Surface = field(default_factory=FlatSurface)
+
+    def __post_init__(self):
+        if not (math.isfinite(self.dt) and self.dt > 0.0):
+            raise ValueError(f"dt must be a positive number of seconds, got {self.dt!r}")
+        if self.dt > MAX_DT * (1.0 + 1e-9):
+            raise ValueError(f"dt = {self.dt * 1e3:g} ms is larger than {MAX_DT * 1e3:g} ms: "
+                             "fast-spinning wheels gain energy there (pybullet-notes.md)")
+        if not (self.duration > 0.0):
+            raise ValueError(f"duration must be positive, got {self.duration!r}")
+        if not (self.record_every >= self.dt):
+            raise ValueError(f"record_every ({self.record_every!r} s) must be at least dt")
+        if not (0.0 < self.settle_window < self.duration + self.settle_window):
+            raise ValueError(f"settle_window must be positive, got {self.settle_window!r}")
+        if self.init not in INIT_MODES:
+            raise ValueError(f"init must be one of {', '.join(INIT_MODES)}, got {self.init!r}")
+        if not (self.tyre_stiffness > 0.0 and self.tyre_damping >= 0.0):
+            raise ValueError("tyre_stiffness must be positive and tyre_damping non-negative")
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Outcome of :func:`simulate_turn`.
+
+    Attributes
+    ----------
+    settled : bool
+        Whether the run settled.
+    reason : str
+        "settled", "capsized", "diverged" or "time limit".
+    detail : str
+        A sentence on the reason (which threshold, which limit).
+    settle_time : float or None
+        Simulated time at which it settled [s].
+    sim_time, wall_time : float
+        Simulated [s] and wall-clock [s] time of the run.
+    state : dict
+        Window means over the last ``settle_window`` (keys :data:`STATE_KEYS`; SI, into-turn
+        signs), also when not settled (then the last window, for diagnosis).
+    stds : dict
+        Window standard deviations of roll, steer, steer_torque, speed, radius.
+    history : dict of ndarray
+        Samples every ``record_every``: ``t`` and every state key, plus ``roll_target``,
+        ``steer_command``, ``kinetic_energy`` [J] and ``total_energy`` [J].
+    diagnostics : dict
+        Steps, steps per wall second and real-time factor of the step loop
+        (``realtime_factor``; ``realtime_factor_overall`` includes loading and setup), initial
+        and final energies, the gains, and the pose at the end (``pose``: base position,
+        orientation, joint angles) for rendering.
+    """
+
+    bike: str
+    radius: float
+    speed: float
+    turn: str
+    settled: bool
+    reason: str
+    detail: str
+    settle_time: float | None
+    sim_time: float
+    wall_time: float
+    state: dict
+    stds: dict
+    history: dict = field(repr=False)
+    diagnostics: dict = field(default_factory=dict, repr=False)
+    config: SimConfig | None = field(default=None, repr=False)
+
+
+# --------------------------------------------------------------------------------------------
+# Small plain-Python vector helpers (setup and sampling; the step loop inlines its maths)
+# --------------------------------------------------------------------------------------------
+
+def _quat_y_axis(q):
+    """Second column (image of the y axis) of the rotation of quaternion ``q`` = (x, y, z, w)."""
+    x, y, z, w = q
+    return (2.0 * (x * y - z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + x * w))
+
+
+def _quat_matrix(q) -> np.ndarray:
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def _matrix_quat(m: np.ndarray) -> tuple:
+    """Quaternion (x, y, z, w) of a rotation matrix (Shepperd's method)."""
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        return ((m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, s / 4)
+    i = int(np.argmax([m[0, 0], m[1, 1], m[2, 2]]))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = 2.0 * math.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
+    q = [0.0, 0.0, 0.0, 0.0]
+    q[i] = s / 4
+    q[j] = (m[j, i] + m[i, j]) / s
+    q[k] = (m[k, i] + m[i, k]) / s
+    q[3] = (m[k, j] - m[j, k]) / s
+    return tuple(q)
+
+
+def _rot_x(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _rot_y(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def _rot_z(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def _rot_axis(axis, angle):
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
+
+
+# --------------------------------------------------------------------------------------------
+# Initial pose: our own kinematics (rear frame = Rz(ψ) Rx(−φ) Ry(μ), front = rotation about the
+# steering axis), with pitch solved so that both tyres touch the surface
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class _Pose:
+    origin: np.ndarray       # URDF base frame origin (reference origin) in the world [m]
+    R_r: np.ndarray          # rear frame rotation
+    R_s: np.ndarray          # steer rotation, in rear-frame axes
+    steer: float             # joint angle (left-positive) [rad]
+
+
+def _contact_of(centre, axis, wheel, surface: Surface):
+    n = surface.normal(centre[0], centre[1])
+    return torus_contact_scalar(tuple(centre), tuple(axis), wheel.torus_radius,
+                                wheel.crown_radius, n)
+
+
+def _pose_for(bike: Bike, psi: float, phi: float, delta: float, mu: float, surface: Surface,
+              sink: float) -> tuple[_Pose, float]:
+    """Place the bike with its rear contact at the origin, sunk ``sink`` [m] into the surface.
+
+    Angles are left-positive (internal). Returns the pose and the front contact's height error
+    (its height minus the surface height minus the sink) [m].
+    """
+    R_r = _rot_z(psi) @ _rot_x(-phi) @ _rot_y(mu)
+    R_s = _rot_axis(np.asarray(bike.steer_axis, dtype=float), delta)
+    a_r = R_r[:, 1]
+    P0, *_ = _contact_of(np.zeros(3), a_r, bike.rear_wheel, surface)
+    c_rw = -np.asarray(P0) + np.array([0.0, 0.0, surface.height(0.0, 0.0) - sink])
+    origin = c_rw - R_r @ np.asarray(bike.rear_wheel.centre, dtype=float)
+    Q = np.asarray(bike.steer_axis_point, dtype=float)
+    c_fw = origin + R_r @ (Q + R_s @ (np.asarray(bike.front_wheel.centre) - Q))
+    a_f = (R_r @ R_s)[:, 1]
+    Pf, *_ = _contact_of(c_fw, a_f, bike.front_wheel, surface)
+    err = Pf[2] - (surface.height(Pf[0], Pf[1]) - sink)
+    return _Pose(origin, R_r, R_s, delta), err
+
+
+def _solve_pose(bike: Bike, psi: float, phi: float, delta: float, surface: Surface,
+                sink: float) -> _Pose:
+    def err(mu):
+        return _pose_for(bike, psi, phi, delta, mu, surface, sink)[1]
+
+    try:
+        mu = brentq(err, -PITCH_SEARCH, PITCH_SEARCH, xtol=1e-14)
+    except ValueError as exc:
+        raise ValueError(f"no pitch puts both tyres on the surface at roll "
+                         f"{math.degrees(phi):.1f} deg, steer {math.degrees(delta):.2f} deg") \
+            from exc
+    return _pose_for(bike, psi, phi, delta, mu, surface, sink)[0]
+
+
+# --------------------------------------------------------------------------------------------
+# Engine setup
+# --------------------------------------------------------------------------------------------
+
+@contextlib.contextmanager
+def _capture_fd(fd: int):
+    """Redirect an OS-level file descriptor into a temporary file; yields a reader."""
+    saved = os.dup(fd)
+    tmp = tempfile.TemporaryFile(mode="w+b")
+    out = {"text": ""}
+    try:
+        os.dup2(tmp.fileno(), fd)
+        yield out
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+        tmp.seek(0)
+        out["text"] = tmp.read().decode(errors="replace")
+        tmp.close()
+
+
+class _Engine:
+    """A pybullet client with the bike loaded and the spoiling defaults overridden."""
+
+    def __init__(self, bike: Bike, dt: float, gravity: float, separate_rider: bool,
+                 gui: bool = False):
+        import pybullet as pb
+        from pybullet_utils.bullet_client import BulletClient
+
+        from urdf_gen import write_urdf
+
+        self.pb = pb
+        self.bike = bike
+        with tempfile.TemporaryDirectory(prefix="cornering-urdf-") as tmpdir:
+            path = write_urdf(bike, Path(tmpdir) / f"{bike.key}.urdf",
+                              separate_rider=separate_rider)
+            with _capture_fd(1) as captured:
+                self.client = BulletClient(pb.GUI if gui else pb.DIRECT)
+                self.cid = self.client._client
+                self.body = self.client.loadURDF(
+                    str(path), flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER)
+        self.load_log = captured["text"]
+        if "inertia" in self.load_log.lower():
+            raise RuntimeError(f"pybullet rejected an inertia tensor of {bike.name}: "
+                               f"{self.load_log.strip()}")
+        c = self.client
+        c.setTimeStep(dt)
+        c.setGravity(0.0, 0.0, -gravity)
+        self.joint = {}
+        self.link = {"rear_frame": -1}
+        for j in range(c.getNumJoints(self.body)):
+            info = c.getJointInfo(self.body, j)
+            self.joint[info[1].decode()] = j
+            self.link[info[12].decode()] = j
+        for name, j in self.joint.items():
+            c.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, targetVelocity=0.0, force=0.0)
+        for link in self.link.values():
+            c.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0,
+                             jointDamping=0.0)
+        c.changeDynamics(self.body, -1, maxJointVelocity=MAX_JOINT_VELOCITY)
+        self._check_masses(bike.links(separate_rider=separate_rider))
+        info = c.getDynamicsInfo(self.body, -1)
+        self.base_inertial = (tuple(info[3]), tuple(info[4]))
+        self.base_inertial_inv = c.invertTransform(*self.base_inertial)
+        self.masses = {name: c.getDynamicsInfo(self.body, j)[0] for name, j in self.link.items()}
+        self.local_inertia = {name: tuple(c.getDynamicsInfo(self.body, j)[2])
+                              for name, j in self.link.items()}
+
+    def _check_masses(self, links: dict) -> None:
+        for name, body in links.items():
+            m = self.client.getDynamicsInfo(self.body, self.link[name])[0]
+            if abs(m - body.mass) > 1e-9 * body.mass:
+                raise RuntimeError(f"pybullet mass of {name} is {m!r} kg, the model's "
+                                   f"{body.mass!r} kg")
+
+    def close(self) -> None:
+        with contextlib.suppress(Exception):
+            self.client.disconnect()
+
+    def set_pose(self, pose: _Pose) -> None:
+        """Place the URDF base frame at ``pose`` and set the steer joint (velocities zero)."""
+        c = self.client
+        q = _matrix_quat(pose.R_r)
+        pos, orn = c.multiplyTransforms(tuple(pose.origin), q, *self.base_inertial)
+        c.resetBasePositionAndOrientation(self.body, pos, orn)
+        c.resetJointState(self.body, self.joint["steer"], pose.steer, 0.0)
+        for name in ("front_axle", "rear_axle"):
+            c.resetJointState(self.body, self.joint[name], 0.0, 0.0)
+
+    def base_frame(self):
+        """URDF base frame (position, quaternion) in the world."""
+        c = self.client
+        pos, orn = c.getBasePositionAndOrientation(self.body)
+        return c.multiplyTransforms(pos, orn, *self.base_inertial_inv)
+
+    def link_states(self):
+        """{name: (CoM position, CoM orientation, linear velocity, angular velocity)}."""
+        c, body = self.client, self.body
+        pos, orn = c.getBasePositionAndOrientation(body)
+        lin, ang = c.getBaseVelocity(body)
+        out = {"rear_frame": (pos, orn, lin, ang)}
+        names = [n for n in self.link if n != "rear_frame"]
+        states = c.getLinkStates(body, [self.link[n] for n in names], computeLinkVelocity=1,
+                                 computeForwardKinematics=1)
+        for n, s in zip(names, states):
+            out[n] = (s[0], s[1], s[6], s[7])
+        return out
+
+
+# --------------------------------------------------------------------------------------------
+# Initial state
+# --------------------------------------------------------------------------------------------
+
+def _initial_state(bike: Bike, radius: float, speed: float, d: float, config: SimConfig):
+    """Pose, rigid-body velocity field and wheel spins of the chosen initial state.
+
+    Returns ``(pose, omega_z, centre, velocity_of)``: the yaw rate [rad/s] of the rigid motion
+    (zero for "upright"), the turn centre, and a function giving the velocity of a world point.
+    """
+    g = bike.gravity
+    centre = np.array([0.0, d * radius, 0.0])
+    static_front, static_rear = bike.static_loads
+    sink = 0.5 * (static_front + static_rear) / 2.0 / config.tyre_stiffness
+    if config.init == "upright":
+        pose = _solve_pose(bike, 0.0, 0.0, 0.0, config.surface, sink)
+        omega = 0.0
+
+        def velocity_of(x):
+            return np.array([speed, 0.0, 0.0])
+    else:
+        if config.init == "analytic":
+            from .steady import solve_turn   # the only use of the solver: explicitly asked for
+            sol = solve_turn(bike, radius, speed, turn="left" if d > 0 else "right",
+                             find_limit=False)
+            if not sol.converged:
+                raise ValueError(f"init='analytic': the solver found no steady turn "
+                                 f"({sol.message()})")
+            psi, phi, delta = d * sol.yaw_offset, d * sol.roll, d * sol.steer
+        else:
+            psi, phi, delta = 0.0, d * math.atan(speed * speed / (g * radius)), \
+                d * bike.wheelbase / radius
+        pose = _solve_pose(bike, psi, phi, delta, config.surface, sink)
+        omega = d * speed / radius
+
+        def velocity_of(x):
+            r = np.asarray(x) - centre
+            return np.array([-omega * r[1], omega * r[0], 0.0])
+    return pose, omega, centre, velocity_of
+
+
+# --------------------------------------------------------------------------------------------
+# The simulation
+# --------------------------------------------------------------------------------------------
+
+def _wheel_constants(wheel, config: SimConfig):
+    return (wheel.torus_radius, wheel.crown_radius, config.tyre_stiffness, config.tyre_damping,
+            wheel.tyre)
+
+
+def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
+                  config: SimConfig = SimConfig(),
+                  progress: Callable[[float, float, dict], None] | None = None) -> SimResult:
+    """Simulate the bike on a circle of ``radius`` at ``speed`` until it settles.
+
+    Parameters
+    ----------
+    bike : Bike
+        The model.
+    radius : float
+        Target radius of the rear contact point's path [m].
+    speed : float
+        Target speed of the rear contact point [m/s].
+    turn : {"left", "right"}
+        Turn direction.
+    config : SimConfig
+        Settings.
+    progress : callable, optional
+        Called about every simulated second as ``progress(t, duration, info)`` with ``info`` a
+        dict of the current roll, steer, steer_torque, speed and radius (into-turn, SI).
+
+    Returns
+    -------
+    SimResult
+        Never raises for a run that does not settle: ``reason`` says why.
+
+    Raises
+    ------
+    ValueError
+        For invalid inputs (radius, speed, turn, a rider asked for on a rider-less bike).
+    """
+    if turn not in ("left", "right"):
+        raise ValueError(f"turn must be 'left' or 'right', got {turn!r}")
+    if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
+        raise ValueError(f"radius must be a positive number of metres, got {radius!r}")
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed must be a positive number of m/s, got {speed!r}")
+    if config.separate_rider and bike.rider is None:
+        raise ValueError(f"bike {bike.name!r} has no separate rider body")
+    radius, speed = float(radius), float(speed)
+    d = 1.0 if turn == "left" else -1.0
+    wall0 = time.perf_counter()
+    engine = _Engine(bike, config.dt, bike.gravity, config.separate_rider, config.gui)
+    try:
+        return _run(bike, radius, speed, turn, d, config, engine, progress, wall0)
+    finally:
+        engine.close()
+
+
+def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
+    pb = engine.pb
+    cid, body = engine.cid, engine.body
+    fw_link, rw_link = engine.link["front_wheel"], engine.link["rear_wheel"]
+    j_steer, j_fa, j_ra = (engine.joint[n] for n in ("steer", "front_axle", "rear_axle"))
+    surface = config.surface
+    dt = config.dt
+
+    # ---- initial state ------------------------------------------------------------------
+    pose, omega, centre, velocity_of = _initial_state(bike, radius, speed, d, config)
+    engine.set_pose(pose)
+    c = engine.client
+    base_pos, _ = c.getBasePositionAndOrientation(body)
+    c.resetBaseVelocity(body, tuple(velocity_of(base_pos)), (0.0, 0.0, omega))
+    for name, wheel, link in (("front_axle", bike.front_wheel, fw_link),
+                              ("rear_axle", bike.rear_wheel, rw_link)):
+        st = c.getLinkState(body, link, computeForwardKinematics=1)
+        ctr = st[4]
+        a = _quat_y_axis(st[5])
+        P, f, _l, _g, r_roll = _contact_of(ctr, a, wheel, surface)
+        spin = float(np.dot(velocity_of(P), f)) / r_roll
+        c.resetJointState(body, engine.joint[name], 0.0, spin)
+
+    gains = config.gains or default_gains(
+        radius=radius, speed=speed, wheelbase=bike.wheelbase, mass=bike.mass,
+        rear_radius=bike.rear_wheel.radius,
+        spin_inertia_sum=bike.front_wheel.spin_inertia + bike.rear_wheel.spin_inertia,
+        rolling_resistance=0.5 * (bike.front_wheel.tyre.rolling_resistance
+                                  + bike.rear_wheel.tyre.rolling_resistance),
+        gravity=bike.gravity)
+    ctrl = RiderController(radius, speed, gains)
+
+    # ---- history buffers ----------------------------------------------------------------
+    stride = max(1, int(round(config.record_every / dt)))
+    n_steps = int(math.ceil(config.duration / dt - 1e-9))
+    n_rec = n_steps // stride + 2
+    keys = ("t",) + STATE_KEYS + EXTRA_KEYS
+    hist = {k: np.full(n_rec, np.nan) for k in keys}
+    window_n = max(2, int(round(config.settle_window / (stride * dt))))
+    check_every = max(1, int(round(SETTLE_CHECK_PERIOD / (stride * dt))))
+    progress_every = max(1, int(round(PROGRESS_PERIOD / (stride * dt))))
+    ke0, pe0, _ = _energy(engine)
+    e_ref = ke0
+
+    # ---- hot-loop bindings ----------------------------------------------------------------
+    get_links = pb.getLinkStates
+    get_joints = pb.getJointStates
+    apply_force = pb.applyExternalForce
+    apply_torque = pb.applyExternalTorque
+    motor = pb.setJointMotorControlArray
+    step_sim = pb.stepSimulation
+    WORLD = pb.WORLD_FRAME
+    TORQUE = pb.TORQUE_CONTROL
+    wheel_ids = [fw_link, rw_link]
+    joint_ids = [j_steer, j_fa, j_ra]
+    motor_ids = [j_steer, j_ra]
+    front_k = _wheel_constants(bike.front_wheel, config)
+    rear_k = _wheel_constants(bike.rear_wheel, config)
+    cx, cy = float(centre[0]), float(centre[1])
+    update = ctrl.update
+    asin, sqrt = math.asin, math.sqrt
+
+    reason, detail, settle_time = "time limit", "", None
+    last_verdict = "not yet checked"
+    rec = 0
+    steer_torque = drive_torque = 0.0
+    t = 0.0
+    step = 0
+    loop0 = time.perf_counter()
+    try:
+        for step in range(n_steps + 1):
+            ls = get_links(body, wheel_ids, 1, 1, physicsClientId=cid)
+            js = get_joints(body, joint_ids, physicsClientId=cid)
+            steer, steer_rate = js[0][0], js[0][1]
+            tf = _tyre(ls[0], js[1][1], front_k, surface)
+            tr = _tyre(ls[1], js[2][1], rear_k, surface)
+            apply_force(body, fw_link, tf[0], tf[1], WORLD, physicsClientId=cid)
+            apply_torque(body, fw_link, tf[2], WORLD, physicsClientId=cid)
+            apply_force(body, rw_link, tr[0], tr[1], WORLD, physicsClientId=cid)
+            apply_torque(body, rw_link, tr[2], WORLD, physicsClientId=cid)
+
+            # rear contact: radius, radial velocity, speed; rear frame roll and roll rate
+            px, py = tr[1][0] - cx, tr[1][1] - cy
+            r = sqrt(px * px + py * py)
+            vx, vy = tr[3][0], tr[3][1]
+            radial_v = (px * vx + py * vy) / r
+            v = sqrt(vx * vx + vy * vy)
+            ax, ay, az = tr[4]
+            roll_left = asin(-az)
+            hn = sqrt(ax * ax + ay * ay)          # heading h = unit(a × z) = (ay, -ax, 0)/hn
+            w = ls[1][7]
+            roll_rate_left = -(w[0] * ay - w[1] * ax) / hn
+            steer_torque, drive_torque = update(
+                d * roll_left, d * roll_rate_left, d * steer, d * steer_rate, r, radial_v, v, dt)
+            motor(body, motor_ids, TORQUE, forces=[d * steer_torque, drive_torque],
+                  physicsClientId=cid)
+
+            if step % stride == 0:
+                _record(hist, rec, t, engine, tf, tr, d, steer, steer_torque, drive_torque,
+                        r, v, roll_left, ctrl, centre, pe0)
+                rec += 1
+                fail = check_failure(roll_left, _finite_row(hist, rec - 1),
+                                     hist["kinetic_energy"][rec - 1], e_ref, v, speed,
+                                     config.thresholds)
+                if fail is not None:
+                    reason, detail = fail
+                    break
+                if (t >= config.settle_min_time - 1e-12 and rec >= window_n
+                        and rec % check_every == 0):
+                    verdict = check_settled(hist, rec - window_n, rec, radius, speed,
+                                            config.thresholds)
+                    last_verdict = verdict.detail
+                    if verdict.settled:
+                        reason, detail, settle_time = "settled", verdict.detail, t
+                        break
+                if progress is not None and rec % progress_every == 0:
+                    progress(t, config.duration, {k: float(hist[k][rec - 1]) for k in WATCHED})
+            if step == n_steps:
+                break
+            step_sim(physicsClientId=cid)
+            t = (step + 1) * dt
+    except (ValueError, ZeroDivisionError, OverflowError) as exc:
+        reason, detail = "diverged", f"the tyre or contact maths failed at t = {t:.3f} s ({exc})"
+    if reason == "time limit":
+        detail = f"not settled after {config.duration:g} s: {last_verdict}"
+
+    loop_wall = time.perf_counter() - loop0
+    wall = time.perf_counter() - wall0
+    hist = {k: v[:rec].copy() for k, v in hist.items()}
+    lo = max(0, rec - window_n)
+    means, stds = window_stats({k: hist[k] for k in STATE_KEYS}, lo, rec)
+    ke1, pe1, _ = _energy(engine)
+    base_pos, base_orn = engine.base_frame()
+    joints = {n: c.getJointState(body, j)[0] for n, j in engine.joint.items()}
+    steps = step + 1
+    diagnostics = dict(
+        steps=steps, dt=dt, loop_wall_time=loop_wall,
+        steps_per_wall_second=steps / loop_wall if loop_wall > 0 else math.inf,
+        realtime_factor=t / loop_wall if loop_wall > 0 else math.inf,
+        realtime_factor_overall=t / wall if wall > 0 else math.inf,
+        kinetic_energy_initial=ke0, kinetic_energy_final=ke1,
+        potential_energy_initial=pe0, potential_energy_final=pe1,
+        gains=gains, centre=tuple(centre),
+        pose=dict(base_position=tuple(base_pos), base_orientation=tuple(base_orn),
+                  joints=joints, separate_rider=config.separate_rider, turn=turn),
+    )
+    return SimResult(
+        bike=bike.name, radius=radius, speed=speed, turn=turn, settled=reason == "settled",
+        reason=reason, detail=detail, settle_time=settle_time, sim_time=t, wall_time=wall,
+        state={k: means[k] for k in STATE_KEYS}, stds={k: stds[k] for k in STD_KEYS},
+        history=hist, diagnostics=diagnostics, config=config)
+
+
+def _tyre(ls, spin, k, surface):
+    """Contact force and moment of one wheel (plain Python; see the module docstring).
+
+    Parameters
+    ----------
+    ls : tuple
+        The wheel's ``getLinkState`` (CoM = wheel centre; [5] the link frame's orientation,
+        [6], [7] linear and angular velocity, world frame).
+    spin : float
+        Axle joint rate ω_s [rad/s] (relative to the carrier, positive rolling forward).
+    k : tuple
+        ``(rho, t, stiffness, damping, tyre params)``.
+    surface : Surface
+        The road.
+
+    Returns
+    -------
+    tuple
+        ``(force, patch point, torque, transport velocity v_P, axis a, forward f, N, F_x, F_y,
+        slip, camber)``; vectors are world-frame 3-tuples; slip, camber and F_y are signed to
+        the wheel's left.
+    """
+    rho, t, kz, cz, p = k
+    c = ls[0]
+    x, y, z, w = ls[5]
+    a = (2.0 * (x * y - z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + x * w))
+    n = surface.normal(c[0], c[1])
+    P, f, lat, gamma, _r_roll = torus_contact_scalar(c, a, rho, t, n)
+    nx, ny, nz = n
+    pen = (surface.height(P[0], P[1]) - P[2]) * nz
+    sx, sy, sz = P[0] + pen * nx, P[1] + pen * ny, P[2] + pen * nz     # patch on the surface
+    rx, ry, rz = sx - c[0], sy - c[1], sz - c[2]
+    v = ls[6]
+    om = ls[7]
+    ax, ay, az = a
+    # carrier angular velocity: the wheel's minus its spin about the axle
+    wx, wy, wz = om[0] - spin * ax, om[1] - spin * ay, om[2] - spin * az
+    vpx = v[0] + wy * rz - wz * ry
+    vpy = v[1] + wz * rx - wx * rz
+    vpz = v[2] + wx * ry - wy * rx
+    fx_, fy_, fz_ = f
+    lx, ly, lz = lat
+    vf = vpx * fx_ + vpy * fy_ + vpz * fz_
+    vl = vpx * lx + vpy * ly + vpz * lz
+    if pen > 0.0:
+        load = kz * pen - cz * (vpx * nx + vpy * ny + vpz * nz)
+        if load < 0.0:
+            load = 0.0
+    else:
+        load = 0.0
+    # carcass slip velocity along f: transport velocity plus spin × lever; (a × r)·f
+    axr_f = (ay * rz - az * ry) * fx_ + (az * rx - ax * rz) * fy_ + (ax * ry - ay * rx) * fz_
+    v_slip = vf + spin * axr_f
+    kappa = -v_slip / (vf if vf > KAPPA_SPEED_FLOOR else
+                       (-vf if -vf > KAPPA_SPEED_FLOOR else KAPPA_SPEED_FLOOR))
+    slip = math.atan2(-vl, vf)
+    fxl = tyre_law.longitudinal_force(p, kappa, load)
+    fyl = tyre_law.lateral_force(p, slip, gamma, load, fxl)
+    mz = tyre_law.normal_moment(p, slip, gamma, load, fyl)     # aligning −t F_y + twisting M1 γ
+    r_eff = -axr_f if axr_f < 0.0 else axr_f
+    m_rr = tyre_law.rolling_resistance_moment(p, load, r_eff)
+    sgn = spin / SPIN_SIGN_RATE if -SPIN_SIGN_RATE < spin < SPIN_SIGN_RATE else \
+        (1.0 if spin > 0.0 else -1.0)
+    force = (load * nx + fxl * fx_ + fyl * lx, load * ny + fxl * fy_ + fyl * ly,
+             load * nz + fxl * fz_ + fyl * lz)
+    m_rr *= sgn
+    torque = (mz * nx - m_rr * ax, mz * ny - m_rr * ay, mz * nz - m_rr * az)
+    return (force, (sx, sy, sz), torque, (vpx, vpy, vpz), a, f, load, fxl, fyl, slip, gamma)
+
+
+def _finite_row(hist, i) -> bool:
+    for v in hist.values():
+        if not math.isfinite(v[i]):
+            return False
+    return True
+
+
+def _energy(engine: _Engine):
+    """Kinetic and potential energy [J] and angular momentum about the origin [N·m·s]."""
+    ke = pe = 0.0
+    g = engine.bike.gravity
+    h = np.zeros(3)
+    for name, (pos, orn, lin, ang) in engine.link_states().items():
+        m = engine.masses[name]
+        R = _quat_matrix(orn)
+        inertia = R @ np.diag(engine.local_inertia[name]) @ R.T
+        w = np.asarray(ang)
+        v = np.asarray(lin)
+        ke += 0.5 * m * float(v @ v) + 0.5 * float(w @ inertia @ w)
+        pe += m * g * pos[2]
+        h += inertia @ w + m * np.cross(np.asarray(pos), v)
+    return ke, pe, h
+
+
+def _record(hist, i, t, engine, tf, tr, d, steer, steer_torque, drive_torque, r, v, roll_left,
+            ctrl, centre, pe0):
+    """Store one history sample (into-turn signs)."""
+    states = engine.link_states()
+    c = engine.client
+    # rear frame attitude: pitch from its x and z axes, yaw rate from its angular velocity
+    pos, orn, lin, ang = states["rear_frame"]
+    _, q = c.multiplyTransforms(pos, orn, *engine.base_inertial_inv)
+    x, y, z, w = q
+    x_z = 2.0 * (x * z - y * w)
+    z_z = 1.0 - 2.0 * (x * x + y * y)
+    pitch = math.atan2(-x_z, z_z)
+    yaw_rate = d * ang[2]
+    # kinematic steer: angle from the rear to the front contact's forward direction
+    fr, ff = tr[5], tf[5]
+    kin = math.atan2(fr[0] * ff[1] - fr[1] * ff[0], fr[0] * ff[0] + fr[1] * ff[1])
+    # total CoM, its velocity, and the energies
+    mass = 0.0
+    cm = [0.0, 0.0, 0.0]
+    cv = [0.0, 0.0, 0.0]
+    ke = pe = 0.0
+    g = engine.bike.gravity
+    for name, (p_, o_, l_, a_) in states.items():
+        m = engine.masses[name]
+        mass += m
+        for k in range(3):
+            cm[k] += m * p_[k]
+            cv[k] += m * l_[k]
+        # rotational energy in the principal (inertial) frame: ω_local = R^T ω
+        ox, oy, oz, ow = o_
+        R = ((1 - 2 * (oy * oy + oz * oz), 2 * (ox * oy - oz * ow), 2 * (ox * oz + oy * ow)),
+             (2 * (ox * oy + oz * ow), 1 - 2 * (ox * ox + oz * oz), 2 * (oy * oz - ox * ow)),
+             (2 * (ox * oz - oy * ow), 2 * (oy * oz + ox * ow), 1 - 2 * (ox * ox + oy * oy)))
+        inert = engine.local_inertia[name]
+        rot = 0.0
+        for k in range(3):
+            wl = R[0][k] * a_[0] + R[1][k] * a_[1] + R[2][k] * a_[2]
+            rot += inert[k] * wl * wl
+        ke += 0.5 * (m * (l_[0] ** 2 + l_[1] ** 2 + l_[2] ** 2) + rot)
+        pe += m * g * p_[2]
+    com_r = math.hypot(cm[0] / mass - centre[0], cm[1] / mass - centre[1])
+    com_v = math.hypot(cv[0] / mass, cv[1] / mass)
+    row = hist
+    row["t"][i] = t
+    row["roll"][i] = d * roll_left
+    row["steer"][i] = d * steer
+    row["kinematic_steer"][i] = d * kin
+    row["pitch"][i] = pitch
+    row["slip_front"][i] = d * tf[9]
+    row["slip_rear"][i] = d * tr[9]
+    row["camber_front"][i] = d * tf[10]
+    row["camber_rear"][i] = d * tr[10]
+    row["normal_load_front"][i] = tf[6]
+    row["normal_load_rear"][i] = tr[6]
+    row["lateral_force_front"][i] = d * tf[8]
+    row["lateral_force_rear"][i] = d * tr[8]
+    row["longitudinal_force_front"][i] = tf[7]
+    row["drive_force"][i] = tr[7]
+    row["drive_torque"][i] = drive_torque
+    row["steer_torque"][i] = steer_torque
+    row["yaw_rate"][i] = yaw_rate
+    row["lateral_accel"][i] = yaw_rate * v
+    row["radius"][i] = r
+    row["speed"][i] = v
+    row["com_radius"][i] = com_r
+    row["com_speed"][i] = com_v
+    row["roll_target"][i] = ctrl.roll_target
+    row["steer_command"][i] = ctrl.steer_command
+    row["kinetic_energy"][i] = ke
+    row["total_energy"][i] = ke + pe - pe0
+
+
+# --------------------------------------------------------------------------------------------
+# Free flight: the engine without tyres (energy and momentum checks)
+# --------------------------------------------------------------------------------------------
+
+def free_flight(bike: Bike, duration: float, dt: float = 5.0e-4, spin: float = 60.0,
+                yaw_rate: float = 0.5, roll_rate: float = 0.0, gravity: bool = False,
+                sample_every: float = 0.05) -> dict:
+    """Integrate the bike with no tyre forces: energy and angular momentum drift of the engine.
+
+    The bike starts upright with both wheels spinning at ``spin`` [rad/s] relative to their
+    carriers and the whole body yawing at ``yaw_rate`` [rad/s] (and rolling at ``roll_rate``).
+    In zero gravity (``gravity=False``) the kinetic energy and the angular momentum about the
+    origin are exact invariants; their drift measures the integrator.
+
+    Returns
+    -------
+    dict
+        ``t`` [s], ``kinetic_energy`` [J], ``angular_momentum`` (n, 3) [N·m·s], as arrays.
+    """
+    if dt > MAX_DT * (1.0 + 1e-9):
+        raise ValueError(f"dt = {dt * 1e3:g} ms is larger than {MAX_DT * 1e3:g} ms")
+    engine = _Engine(bike, dt, bike.gravity if gravity else 0.0, False)
+    try:
+        c, body = engine.client, engine.body
+        pose = _pose_for(bike, 0.0, 0.0, 0.0, 0.0, FlatSurface(), 0.0)[0]
+        engine.set_pose(pose)
+        c.resetBaseVelocity(body, (0.0, 0.0, 0.0), (roll_rate, 0.0, yaw_rate))
+        for name in ("front_axle", "rear_axle"):
+            c.resetJointState(body, engine.joint[name], 0.0, spin)
+        stride = max(1, int(round(sample_every / dt)))
+        n = int(round(duration / dt))
+        ts, kes, hs = [], [], []
+        for k in range(n + 1):
+            if k % stride == 0:
+                ke, _pe, h = _energy(engine)
+                ts.append(k * dt)
+                kes.append(ke)
+                hs.append(h)
+            if k < n:
+                c.stepSimulation()
+        return {"t": np.array(ts), "kinetic_energy": np.array(kes),
+                "angular_momentum": np.array(hs)}
+    finally:
+        engine.close()
+
+
+# --------------------------------------------------------------------------------------------
+# Rendering
+# --------------------------------------------------------------------------------------------
+
+def render_snapshot(bike: Bike, result_or_state, path, width: int = 800, height: int = 600,
+                    separate_rider: bool | None = None) -> Path:
+    """Render the bike in its settled pose to a PNG with pybullet's TinyRenderer (headless).
+
+    Parameters
+    ----------
+    bike : Bike
+        The model.
+    result_or_state : SimResult or dict
+        A result (its final pose is drawn) or a state dict with ``roll``, ``steer`` [rad]
+        (into-turn) and optionally ``turn`` ("left"/"right"); the pose then comes from our own
+        kinematics with both tyres on the ground.
+    path : str or Path
+        Output PNG, written atomically.
+    width, height : int
+        Image size [px].
+    separate_rider : bool, optional
+        Draw the rider as its own link (default: when the bike has a rider body).
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
+    import matplotlib.image as mpimg
+    import pybullet as pb
+
+    path = Path(path)
+    if separate_rider is None:
+        separate_rider = bike.rider is not None
+    engine = _Engine(bike, MAX_DT, 0.0, separate_rider)
+    try:
+        c, body = engine.client, engine.body
+        if isinstance(result_or_state, SimResult):
+            pose = result_or_state.diagnostics["pose"]
+            d = 1.0 if result_or_state.turn == "left" else -1.0
+            base_pos, base_orn = pose["base_position"], pose["base_orientation"]
+            pos, orn = c.multiplyTransforms(base_pos, base_orn, *engine.base_inertial)
+            c.resetBasePositionAndOrientation(body, pos, orn)
+            for name, q in pose["joints"].items():
+                if name in engine.joint:
+                    c.resetJointState(body, engine.joint[name], q, 0.0)
+            centre = np.asarray(result_or_state.diagnostics["centre"], dtype=float)
+            radius = result_or_state.radius
+        else:
+            st = dict(result_or_state)
+            d = -1.0 if st.get("turn", "left") == "right" else 1.0
+            p0 = _solve_pose(bike, 0.0, d * float(st["roll"]), d * float(st["steer"]),
+                             FlatSurface(), 0.0)
+            engine.set_pose(p0)
+            radius = float(st.get("radius", 50.0))
+            centre = np.array([0.0, d * radius, 0.0])
+        base_pos, base_orn = engine.base_frame()
+        R = _quat_matrix(base_orn)
+        heading = np.array([R[0, 0], R[1, 0], 0.0])
+        heading /= np.linalg.norm(heading)
+        inward = d * np.array([-heading[1], heading[0], 0.0])
+        com = np.asarray(bike.total.com)
+        target = np.asarray(base_pos) + R @ (com * np.array([1.0, 0.0, 0.6]))
+        target[2] = 0.5 * com[2]
+        eye = target - CAMERA_BEHIND_M * heading - CAMERA_OUTSIDE_M * inward
+        eye[2] = CAMERA_HEIGHT_M
+        _ground(c, target, centre, radius)
+        view = c.computeViewMatrix(tuple(eye), tuple(target), (0.0, 0.0, 1.0))
+        proj = c.computeProjectionMatrixFOV(CAMERA_FOV_DEG, width / height, 0.05, 100.0)
+        img = c.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER,
+                               lightDirection=(-0.3, 0.4, 1.0), shadow=1)
+        rgba = np.reshape(np.asarray(img[2], dtype=np.uint8), (img[1], img[0], 4))
+    finally:
+        engine.close()
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png",
+                               dir=str(path.parent) if str(path.parent) else ".")
+    os.close(fd)
+    try:
+        mpimg.imsave(tmp, rgba[:, :, :3], format="png")
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+#: Ground patch drawn under the bike [m] and the path-marker spacing [rad].
+GROUND_HALF_SIZE_M = 12.0
+PATH_MARK_STEP_RAD = math.radians(1.0)
+
+
+def _ground(c, target, centre, radius):
+    """Visual-only ground patch and dashes along the target circle (rendering only)."""
+    import pybullet as pb
+    ground = c.createVisualShape(pb.GEOM_BOX, halfExtents=(GROUND_HALF_SIZE_M,
+                                                           GROUND_HALF_SIZE_M, 0.005),
+                                 rgbaColor=(0.55, 0.57, 0.55, 1.0))
+    c.createMultiBody(baseMass=0.0, baseVisualShapeIndex=ground,
+                      basePosition=(float(target[0]), float(target[1]), -0.006))
+    dash = c.createVisualShape(pb.GEOM_BOX, halfExtents=(0.25, 0.03, 0.002),
+                               rgbaColor=(0.95, 0.95, 0.95, 1.0))
+    ang0 = math.atan2(target[1] - centre[1], target[0] - centre[0])
+    span = GROUND_HALF_SIZE_M / max(radius, 1.0)
+    k = -span
+    while k <= span:
+        a = ang0 + k
+        x, y = centre[0] + radius * math.cos(a), centre[1] + radius * math.sin(a)
+        q = c.getQuaternionFromEuler((0.0, 0.0, a + math.pi / 2.0))
+        c.createMultiBody(baseMass=0.0, baseVisualShapeIndex=dash, basePosition=(x, y, 0.0),
+                          baseOrientation=q)
+        k += 4.0 * PATH_MARK_STEP_RAD * max(1.0, 50.0 / max(radius, 1.0))
