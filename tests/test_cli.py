@@ -108,3 +108,14 @@ def test_console_script_error_has_no_traceback():
                           capture_output=True, text=True)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "known bikes" in proc.stderr
+
+
+def test_compare_writes_four_studies(capsys, tmp_path):
+    code, out, _ = run(capsys, "compare", "--out", str(tmp_path), "--radius", "40")
+    assert code == 0
+    names = {p.name for p in Path(tmp_path).iterdir()}
+    assert {"compare.csv", "compare_posture.png", "compare_bank.png", "compare_hub_motor.png",
+            "compare_bikes.png"} <= names
+    text = (Path(tmp_path) / "compare.csv").read_text()
+    for study in ("posture", "bank", "hub motor", "bikes"):
+        assert f"\n{study}," in text

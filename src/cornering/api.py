@@ -111,6 +111,25 @@ def write_maps(bike, outdir, n_radius: int = 60, n_speed: int = 60, turn: str = 
     return [outdir / "map.csv", outdir / "grip_limit.csv"] + map_figures(m, outdir)
 
 
+def write_studies(outdir, radius: float = 50.0, bike: str = "grand-king", turn: str = "left",
+                  progress=None) -> list:
+    """Chapter-5 style comparison figures and their CSV: postures, banks, hub motors, bikes."""
+    from .plots import study_figure
+    from .studies import curve_rows, default_studies
+    studies = default_studies(radius=radius, bike=bike, turn=turn, progress=progress)
+    outdir = Path(outdir)
+    paths = [outdir / "compare.csv"]
+    write_csv(paths[0], curve_rows(studies, radius))
+    base = load_bike(bike).name
+    titles = {"posture": f"{base}: rider posture", "bank": f"{base}: road inclination",
+              "hub motor": f"{base}: hub-motor variants", "bikes": "seed motorcycles"}
+    for study, curves in studies.items():
+        name = study.replace(" ", "_")
+        paths.append(study_figure(curves, outdir / f"compare_{name}.png",
+                                  f"{titles[study]} — steady turn of radius {radius:g} m"))
+    return paths
+
+
 # --------------------------------------------------------------------------------------------
 # Text, records and files
 # --------------------------------------------------------------------------------------------

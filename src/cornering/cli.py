@@ -145,6 +145,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--right", action="store_true", help="right turn")
     _variant_args(s)
 
+    s = sub.add_parser("compare", help="chapter-5 style comparisons against speed (PNG, CSV)")
+    s.add_argument("--radius", type=_positive("radius", "m"), default=50.0,
+                   help="path radius [m] (default 50)")
+    s.add_argument("--bike", default="grand-king",
+                   help="bike for the posture, bank and hub-motor studies (default grand-king)")
+    s.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    s.add_argument("--right", action="store_true", help="right turn")
+
     s = sub.add_parser("urdf", help="write the bike's URDF")
     _add_bike(s)
     s.add_argument("-o", "--output", required=True, metavar="FILE")
@@ -228,6 +236,18 @@ def cmd_map(args) -> int:
     return EXIT_OK
 
 
+def cmd_compare(args) -> int:
+    """Write the comparison figures."""
+    api.load_bike(args.bike)  # fail early with the list of bikes
+    paths = api.write_studies(args.out, radius=args.radius, bike=args.bike,
+                              turn="right" if args.right else "left",
+                              progress=_progress("compare"))
+    print(f"wrote {len(paths)} files to {args.out}:")
+    for p in paths:
+        print(f"  {p}")
+    return EXIT_OK
+
+
 def cmd_urdf(args) -> int:
     """Write a URDF."""
     bike = _load(args)
@@ -293,6 +313,7 @@ def _progress(label: str, unit: str = ""):
 
 
 COMMANDS = dict(bikes=cmd_bikes, show=cmd_show, solve=cmd_solve, map=cmd_map, urdf=cmd_urdf,
+                compare=cmd_compare,
                 simulate=cmd_simulate)
 
 

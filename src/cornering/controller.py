@@ -23,7 +23,9 @@ The loops, from the outside in:
    ``k_pe = (3ω² − Ω²)/G``, ``k_ie = ω³/G``, with ``ω = max(PATH_BANDWIDTH,
    PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0``. Leaving the ``Ω²`` term out leaves a slow
    real pole near ``−G k_ie/(G k_pe + Ω²)`` (a 12 s tail on the Venox at 50 m, measured). The
-   correction is clamped to ``±path_authority``.
+   correction is clamped to ``±path_authority``. The radial velocity is low-passed with the
+   time constant ``PATH_RATE_FILTER`` first, so that the path loop does not feed the roll loop's
+   oscillations back into the roll target.
 2. **Roll loop, "steer into the fall"** (simulation-findings.md, section 6)::
 
        δ_c = p/R + k1·(φ − φ_t) + k2·φ̇ + k3·∫(φ − φ_t)
@@ -34,7 +36,12 @@ The loops, from the outside in:
    the findings' fixed ``k1 = 1`` is kept.
 3. **Steering servo**: ``τ = K_s (δ_c − δ) − C_s δ̇`` [N·m], about the steering axis, applied
    equal and opposite to the fork and the rear frame. Once settled ``δ̇ = 0`` and ``τ`` is the rider's
-   steering torque, whatever the gains (section 6).
+   steering torque, whatever the gains (section 6). ``K_s`` is the findings' 150 N·m/rad; the
+   damping is scheduled with the front assembly's moment of inertia about the steering axis
+   ``I_s`` to a fixed servo damping ratio, ``C_s = max(5, 2 ζ_s sqrt(K_s I_s))`` with
+   ``ζ_s = 0.27`` (the findings' C_s = 5 N·m·s/rad on the Venox, I_s = 0.58 kg·m²). Seed forks
+   with I_s of 1.8–3.9 kg·m² (Yamaha, Grand King, Choinori) otherwise ring at the servo's
+   ~1 Hz resonance and capsize (measured).
 4. **Speed loop**: ``τ_drive = f·m·g·r_r + K_pv (V_t − V) + K_iv ∫(V_t − V)`` on the rear axle, with
    ``K_pv = m_eff r_r / T_speed`` and ``K_iv = K_pv / T_speed_i``; ``m_eff`` includes the wheels'
    spin inertia over their radius squared.
@@ -59,9 +66,13 @@ K1_FROUDE = 3.0
 K2_S = 0.3
 #: Roll-error integral gain [1/s].
 K3_PER_S = 0.5
-#: Steering servo stiffness [N·m/rad] and damping [N·m·s/rad]; 300 N·m/rad excited the weave.
+#: Steering servo stiffness [N·m/rad] and least damping [N·m·s/rad]; 300 N·m/rad excited the weave.
 SERVO_STIFFNESS = 150.0
 SERVO_DAMPING = 5.0
+#: Servo damping ratio C_s / (2 sqrt(K_s I_s)) (dimensionless).
+SERVO_DAMPING_RATIO = 0.27
+#: Time constant of the low-pass on the radial velocity in the path loop [s].
+PATH_RATE_FILTER = 0.0
 #: Path loop bandwidth: triple pole at −ω [rad/s], and its floor as a multiple of the yaw rate V/R.
 PATH_BANDWIDTH = 0.5
 PATH_BANDWIDTH_PER_YAW_RATE = 0.8
@@ -88,6 +99,8 @@ class ControllerGains:
         Feed-forwards: knife-edge roll atan(V²/(gR)) [rad] and steer p/R [rad].
     k_pe, k_de, k_ie : float
         Path loop: roll target per metre [rad/m], per m/s [rad·s/m], per m·s [rad/(m·s)].
+    rate_filter : float
+        Time constant of the radial-velocity low-pass [s].
     path_authority : float
         Clamp of the path correction [rad].
     k1, k2, k3 : float
@@ -111,6 +124,7 @@ class ControllerGains:
     k_pe: float
     k_de: float
     k_ie: float
+    rate_filter: float
     path_authority: float
     k1: float
     k2: float
@@ -127,7 +141,7 @@ class ControllerGains:
 
 def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
                   rear_radius: float, spin_inertia_sum: float, rolling_resistance: float,
-                  gravity: float) -> ControllerGains:
+                  gravity: float, steer_inertia: float) -> ControllerGains:
     """The documented gain schedule for a turn of ``radius`` [m] at ``speed`` [m/s].
 
     Parameters
@@ -146,6 +160,8 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
         Rolling-resistance coefficient f (dimensionless), for the drive feed-forward.
     gravity : float
         g [m/s²].
+    steer_inertia : float
+        Moment of inertia of the front assembly about the steering axis [kg·m²].
     """
     if not (radius > 0.0 and speed > 0.0):
         raise ValueError(f"radius and speed must be positive, got {radius!r}, {speed!r}")
@@ -161,9 +177,11 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
     return ControllerGains(
         roll_ff=roll_ff, steer_ff=wheelbase / radius,
         k_pe=(3.0 * w * w - yaw_rate * yaw_rate) / g_lat, k_de=3.0 * w / g_lat, k_ie=w ** 3 / g_lat,
-        path_authority=PATH_AUTHORITY,
+        rate_filter=PATH_RATE_FILTER, path_authority=PATH_AUTHORITY,
         k1=k1, k2=K2_S, k3=K3_PER_S, roll_integral_limit=ROLL_INTEGRAL_LIMIT,
-        servo_stiffness=SERVO_STIFFNESS, servo_damping=SERVO_DAMPING,
+        servo_stiffness=SERVO_STIFFNESS,
+        servo_damping=max(SERVO_DAMPING, 2.0 * SERVO_DAMPING_RATIO
+                          * math.sqrt(SERVO_STIFFNESS * steer_inertia)),
         steer_command_limit=STEER_COMMAND_LIMIT,
         drive_ff=rolling_resistance * mgr, k_pv=k_pv, k_iv=k_pv / SPEED_INTEGRAL_TIME,
         drive_integral_limit=SPEED_INTEGRAL_LIMIT * mgr,
@@ -214,7 +232,7 @@ class RiderController:
     """
 
     __slots__ = ("radius", "speed", "gains", "path_integral", "roll_integral", "speed_integral",
-                 "roll_target", "steer_command")
+                 "roll_target", "steer_command", "radial_rate")
 
     def __init__(self, radius: float, speed: float, gains: ControllerGains):
         self.radius = float(radius)
@@ -225,6 +243,7 @@ class RiderController:
         self.speed_integral = 0.0    # k_iv ∫(V_t − V) dt, as a torque [N·m]
         self.roll_target = gains.roll_ff
         self.steer_command = gains.steer_ff
+        self.radial_rate = 0.0       # low-passed radial velocity [m/s]
 
     def update(self, roll: float, roll_rate: float, steer: float, steer_rate: float,
                radius: float, radial_velocity: float, speed: float,
@@ -243,7 +262,8 @@ class RiderController:
         g = self.gains
         e = radius - self.radius
         self.path_integral = _clamp(self.path_integral + g.k_ie * e * dt, g.path_authority)
-        correction = _clamp(g.k_pe * e + g.k_de * radial_velocity + self.path_integral,
+        self.radial_rate += (radial_velocity - self.radial_rate) * dt / (g.rate_filter + dt)
+        correction = _clamp(g.k_pe * e + g.k_de * self.radial_rate + self.path_integral,
                             g.path_authority)
         target = g.roll_ff + correction
         self.roll_target = target

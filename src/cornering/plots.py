@@ -180,3 +180,24 @@ def history_figure(history: dict, analytic: dict | None, path, title: str = ""):
     atomic_save_figure(fig, path)
     plt.close(fig)
     return path
+
+
+def study_figure(curves, path, title: str):
+    """Roll, steer and steering torque against speed, one line per variant, side by side."""
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), dpi=110)
+    panels = [("roll", "Roll angle [deg]", DEG), ("steer", "Steer angle [deg]", DEG),
+              ("steer_torque", "Steering torque [N·m]", 1.0)]
+    for ax, (key, label, f) in zip(axes, panels):
+        for c in curves:
+            ax.plot(c.speed * KMH, getattr(c, key) * f, lw=1.8, label=c.label)
+        ax.set_xlabel("Velocity [km/h]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        if key == "steer_torque":
+            ax.axhline(0.0, color="k", lw=0.8)
+    axes[0].legend(fontsize=8, loc="upper left")
+    fig.suptitle(title)
+    fig.tight_layout()
+    atomic_save_figure(fig, path)
+    plt.close(fig)
+    return path

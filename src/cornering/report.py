@@ -16,6 +16,8 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 DEG = 180.0 / math.pi
 
 #: (internal key, public name, factor from SI, short label)
@@ -146,10 +148,13 @@ def csv_text(rows: list[dict], columns: list[str] | None = None) -> str:
 def _fmt_cell(v):
     if v is None:
         return ""
-    if isinstance(v, bool):
+    if isinstance(v, (bool, np.bool_)):
         return "true" if v else "false"
-    if isinstance(v, float):
+    if isinstance(v, (float, np.floating)):
+        v = float(v)
         return "" if not math.isfinite(v) else repr(v)
+    if isinstance(v, np.integer):
+        return int(v)
     return v
 
 

@@ -508,6 +508,15 @@ def _initial_state(bike: Bike, radius: float, speed: float, d: float, config: Si
 # The simulation
 # --------------------------------------------------------------------------------------------
 
+def steer_axis_inertia(bike: Bike) -> float:
+    """Moment of inertia of the as-built front assembly about the steering axis [kg·m²]."""
+    front = bike.front
+    s = np.asarray(bike.steer_axis, dtype=float)
+    r = np.asarray(front.com) - np.asarray(bike.steer_axis_point)
+    r_perp = r - float(r @ s) * s
+    return float(s @ front.inertia @ s + front.mass * float(r_perp @ r_perp))
+
+
 def _wheel_constants(wheel, config: SimConfig):
     return (wheel.torus_radius, wheel.crown_radius, config.tyre_stiffness, config.tyre_damping,
             wheel.tyre)
@@ -591,7 +600,7 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
         spin_inertia_sum=bike.front_wheel.spin_inertia + bike.rear_wheel.spin_inertia,
         rolling_resistance=0.5 * (bike.front_wheel.tyre.rolling_resistance
                                   + bike.rear_wheel.tyre.rolling_resistance),
-        gravity=bike.gravity)
+        gravity=bike.gravity, steer_inertia=steer_axis_inertia(bike))
     ctrl = RiderController(radius, speed, gains)
 
     # ---- history buffers ----------------------------------------------------------------

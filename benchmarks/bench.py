@@ -1,0 +1,115 @@
+"""Benchmarks: figures printed as ratios against baselines measured in the same run.
+
+Usage::
+
+    python benchmarks/bench.py            # solver and map
+    python benchmarks/bench.py --sim      # also the simulation
+    python benchmarks/bench.py --quick    # naive map loop on a quarter of the grid
+
+Machines here are noisy: every figure is the median of several repeats, and the headline numbers
+are ratios against a baseline timed in the same process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+
+def timed(fn, repeat=5):
+    """Median wall time of ``fn()`` over ``repeat`` runs [s], and its last result."""
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def bench_solver(quick: bool):
+    from cornering.maps import compute_map
+    from cornering.params import load_bike
+    from cornering.steady import solve_turn
+
+    bike = load_bike("motorcycle1")
+    t_one, res = timed(lambda: solve_turn(bike, 50.0, 20.0), repeat=9)
+    print(f"one solve (Motorcycle 1, R = 50 m, V = 20 m/s): {t_one * 1e3:.1f} ms "
+          f"({res.iterations} Newton iterations, residual {res.residual:.1e})")
+
+    t_map, m = timed(lambda: compute_map(bike, n_radius=60, n_speed=60), repeat=3)
+    radii, speeds = m.radius, m.speed
+    rows = speeds[::4] if quick else speeds
+    t0 = time.perf_counter()
+    naive_ok = 0
+    for v in rows:
+        for r in radii:
+            naive_ok += solve_turn(bike, float(r), float(v), find_limit=False).ok
+    t_naive = (time.perf_counter() - t0) * (len(speeds) / len(rows))
+    print(f"60 x 60 map, vectorised (incl. grip-limit line): {t_map:.2f} s "
+          f"({int(m.feasible.sum())} feasible points)")
+    print(f"60 x 60 map, naive per-point loop{' (extrapolated from 1/4 of the rows)' if quick else ''}:"
+          f" {t_naive:.1f} s ({naive_ok * (len(speeds) // len(rows))} feasible points)")
+    print(f"  speed-up of the vectorised map over the naive loop: {t_naive / t_map:.1f}x")
+    print(f"  one map costs as much as {t_map / t_one:.0f} single solves")
+
+
+def bench_sim():
+    import pybullet as pb
+    from pybullet_utils.bullet_client import BulletClient
+
+    from cornering.params import load_bike
+    from cornering.simulation import SimConfig, simulate_turn
+
+    bike = load_bike("venox")
+    # baseline: the bare engine stepping the same URDF, no callback, in this process
+    from urdf_gen import build_urdf
+    import os
+    import tempfile
+    client = BulletClient(connection_mode=pb.DIRECT)
+    fd, path = tempfile.mkstemp(suffix=".urdf")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(build_urdf(bike))
+    body = client.loadURDF(path, flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER)
+    os.unlink(path)
+    client.setTimeStep(0.0005)
+    n = 20000
+    t0 = time.perf_counter()
+    for _ in range(n):
+        client.stepSimulation()
+    t_bare = (time.perf_counter() - t0) / n
+    client.disconnect()
+    del body
+
+    cfg = SimConfig(duration=6.0, settle_window=2.0)
+    t0 = time.perf_counter()
+    run = simulate_turn(bike, 50.0, 20.0, config=cfg)
+    wall = time.perf_counter() - t0
+    steps = run.sim_time / cfg.dt
+    per_step = wall / steps
+    print(f"bare pybullet step (Venox URDF, dt 0.5 ms): {t_bare * 1e6:.1f} us "
+          f"= {0.0005 / t_bare:.0f}x real time")
+    print(f"full simulation step (tyres, controller, logging): {per_step * 1e6:.1f} us "
+          f"= {run.sim_time / wall:.1f}x real time")
+    print(f"  overhead of our per-step code over the bare engine: {per_step / t_bare:.1f}x")
+    full = simulate_turn(bike, 50.0, 20.0)
+    print(f"Venox R = 50 m, V = 20 m/s from the simple guess: {full.reason} after "
+          f"{full.settle_time if full.settle_time else full.sim_time:.1f} s simulated, "
+          f"{full.wall_time:.1f} s wall")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--sim", action="store_true", help="also benchmark the simulation")
+    ap.add_argument("--quick", action="store_true", help="shorter naive-loop baseline")
+    a = ap.parse_args()
+    np.seterr(all="ignore")
+    bench_solver(a.quick)
+    if a.sim:
+        bench_sim()
+
+
+if __name__ == "__main__":
+    main()
