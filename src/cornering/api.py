@@ -63,15 +63,24 @@ def solve(bike, radius: float, speed: float | None = None, roll_deg: float | Non
 
 def simulate(bike, radius: float, speed: float, turn: str = "left", dt: float = 0.0005,
              duration: float = 60.0, init: str = "guess", separate_rider: bool = False,
-             gui: bool = False, progress=None, **config):
+             gui: bool = False, progress=None, bank_deg: float = 0.0, posture=None,
+             hub_motor=None, **config):
     """Closed-loop pybullet run of a constant-radius turn; returns a ``SimResult``.
 
-    The controller never sees the solver's answer (unless ``init="analytic"`` is asked for,
-    which only sets the initial pose).
+    ``bank_deg`` runs on a cone about the turn axis; ``posture`` and ``hub_motor`` as in
+    :func:`prepare` (a non-neutral posture makes the rider a separate link). The controller
+    never sees the solver's answer (unless ``init="analytic"`` is asked for, which only sets the
+    initial pose).
     """
     from .simulation import SimConfig, simulate_turn
-    if not isinstance(bike, _params.Bike):
-        bike = load_bike(bike)
+    from .surface import Cone
+    bike = prepare(bike, turn, posture, hub_motor)
+    if posture is not None and not posture.neutral:
+        separate_rider = True
+    if bank_deg:
+        d = 1.0 if turn == "left" else -1.0
+        config["surface"] = Cone((0.0, d * float(radius)), float(radius),
+                                 math.radians(bank_deg))
     cfg = SimConfig(dt=dt, duration=duration, init=init, separate_rider=separate_rider,
                     gui=gui, **config)
     return simulate_turn(bike, float(radius), float(speed), turn=turn, config=cfg,
@@ -286,42 +295,24 @@ def _f(v, factor):
     return f"{v * factor:.4f}"
 
 
-#: Column schema shared by ``simulate --csv`` and ``cornering validate --csv``.
 def settled_columns() -> list[str]:
-    """Header of the settled-state CSV (units in the names)."""
-    cols = ["scenario", "bike", "turn", "radius_m", "speed_mps", "dt_s", "settled", "reason",
-            "settle_time_s", "wall_time_s"]
-    for key, name, *_ in QUANTITIES:
-        cols += [f"sim_{name}", f"solver_{name}"]
-        if key in TOLERANCES:
-            cols += [f"error_{name}", f"tolerance_{name}", f"pass_{name}"]
-    cols += ["sim_radius_m", "sim_speed_mps", "all_pass"]
-    return cols
+    """Header of the settled-state CSV shared by ``simulate --csv`` and ``validate --csv``."""
+    from .validate import settled_columns as cols
+    return cols()
 
 
 def settled_row(bike, run, analytic: SteadyResult, comparison, scenario: str = "",
-                dt: float | None = None) -> dict:
-    """One CSV row: inputs, both states, errors, pass flags, times."""
-    row = {"scenario": scenario, "bike": bike.name, "turn": analytic.turn,
-           "radius_m": analytic.radius, "speed_mps": analytic.speed,
-           "dt_s": dt if dt is not None else getattr(run, "dt", None),
-           "settled": run.settled, "reason": run.reason, "settle_time_s": run.settle_time,
-           "wall_time_s": run.wall_time}
-    checks = {c.quantity: c for c in comparison}
-    state = run.state or {}
-    for key, name, f, _ in QUANTITIES:
-        s = state.get(key)
-        row[f"sim_{name}"] = None if s is None else s * f
-        row[f"solver_{name}"] = getattr(analytic, key) * f
-        if key in checks:
-            c = checks[key]
-            row[f"error_{name}"] = c.error * f if math.isfinite(c.error) else None
-            row[f"tolerance_{name}"] = c.allowed * f if math.isfinite(c.allowed) else None
-            row[f"pass_{name}"] = c.passed
-    row["sim_radius_m"] = state.get("radius")
-    row["sim_speed_mps"] = state.get("speed")
-    row["all_pass"] = bool(run.settled and all(c.passed for c in comparison))
-    return row
+                posture=None, bank_deg: float = 0.0, hub_motor=()) -> dict:
+    """One settled-state CSV row for a single run (estimate "raw")."""
+    from .scenario import Scenario
+    from .validate import Outcome, outcome_row
+    from .variants import Posture
+    sc = Scenario(scenario, analytic.bike, analytic.radius, analytic.speed, None, analytic.turn,
+                  getattr(run, "dt", None), run.sim_time, "", posture or Posture(),
+                  math.radians(bank_deg), tuple(hub_motor or ()))
+    out = Outcome(sc, bike=bike, analytic=analytic, run=run, state=dict(run.state or {}),
+                  estimate="raw", checks=list(comparison), wall_time=run.wall_time)
+    return outcome_row(out)
 
 
 def write_settled_csv(path, rows) -> None:
@@ -363,4 +354,4 @@ def snapshot(bike, run, path, turn="left", radius=None):
 __all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "describe_bike",
            "format_steady", "format_comparison", "settled_row", "settled_columns",
            "write_settled_csv", "write_history_csv", "plot_history", "snapshot", "to_json",
-           "csv_text", "atomic_write_text", "COMPARED", "TOLERANCES"]
+           "csv_text", "atomic_write_text", "write_csv", "COMPARED", "TOLERANCES"]

@@ -153,6 +153,18 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", required=True, metavar="DIR", help="output folder")
     s.add_argument("--right", action="store_true", help="right turn")
 
+    s = sub.add_parser("validate", help="cross-validate scenarios: simulation against solver")
+    s.add_argument("files", nargs="*", metavar="SCENARIO_FILE",
+                   help="scenario YAML files (default: every file in scenarios/)")
+    s.add_argument("--bike", default=None, help="only the scenarios of this bike")
+    s.add_argument("--only", default=None, metavar="NAME",
+                   help="only scenarios whose name contains NAME")
+    s.add_argument("--csv", metavar="FILE", help="results, one row per scenario")
+    s.add_argument("--report", metavar="DIR", help="summary table and plots")
+    s.add_argument("--no-extrapolate", action="store_true",
+                   help="compare the raw run at dt (skip the dt/2 run)")
+    _variant_args(s)
+
     s = sub.add_parser("urdf", help="write the bike's URDF")
     _add_bike(s)
     s.add_argument("-o", "--output", required=True, metavar="FILE")
@@ -248,6 +260,60 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
+def cmd_validate(args) -> int:
+    """Run scenarios, compare, write CSV and report; exit 1 if any fails."""
+    from .params import resolve_bike
+    from .scenario import load_scenarios, scenario_files
+    from .validate import outcome_row, run_scenario, settled_columns, write_report
+    files = [Path(f) for f in args.files] or scenario_files()
+    for f in files:
+        if not f.exists():
+            raise CliError(f"scenario file not found: {f}")
+    scenarios = [s for f in files for s in load_scenarios(f)]
+    if args.bike:
+        stem = resolve_bike(args.bike).stem
+        scenarios = [s for s in scenarios if resolve_bike(s.bike).stem == stem]
+    if args.only:
+        scenarios = [s for s in scenarios if args.only in s.name]
+    if not scenarios:
+        raise CliError("no scenario matches")
+    posture, motors, bank = _variants(args)
+    if not posture.neutral or motors or bank:
+        import dataclasses
+        scenarios = [dataclasses.replace(
+            s, posture=posture if not posture.neutral else s.posture,
+            hub_motors=tuple(motors) or s.hub_motors, bank=math.radians(bank) or s.bank)
+            for s in scenarios]
+    t0 = time.perf_counter()
+    outcomes = []
+    for i, sc in enumerate(scenarios, 1):
+        print(f"[{i}/{len(scenarios)}] {sc.name}: {sc.bike} {sc.turn} R = {sc.radius:g} m ...",
+              file=sys.stderr, flush=True)
+        o = run_scenario(sc, extrapolate_dt=not args.no_extrapolate)
+        outcomes.append(o)
+        n_ok = sum(c.passed for c in o.checks)
+        verdict = "PASS" if o.passed else "FAIL"
+        fails = ", ".join(c.quantity for c in o.checks if not c.passed)
+        print(f"    {verdict}: {o.reason}; {n_ok}/{len(o.checks)} within tolerance"
+              f"{' (failing: ' + fails + ')' if fails else ''}; {o.wall_time:.0f} s wall",
+              file=sys.stderr, flush=True)
+    total = time.perf_counter() - t0
+    rows = [outcome_row(o) for o in outcomes]
+    if args.csv:
+        api.write_csv(args.csv, rows, settled_columns())
+    if args.report:
+        write_report(outcomes, args.report, total)
+    n_pass = sum(o.passed for o in outcomes)
+    print(f"{n_pass}/{len(outcomes)} scenarios pass ({total:.0f} s wall)")
+    for o in outcomes:
+        if not o.passed:
+            fails = [f"{c.quantity} {c.error:+.3g} (tol {c.allowed:.3g})" for c in o.checks
+                     if not c.passed]
+            print(f"  FAIL {o.scenario.name}: {o.reason}"
+                  f"{'; ' + ', '.join(fails) if fails else ''}")
+    return EXIT_OK if n_pass == len(outcomes) else EXIT_UNSETTLED
+
+
 def cmd_urdf(args) -> int:
     """Write a URDF."""
     bike = _load(args)
@@ -264,24 +330,28 @@ def cmd_simulate(args) -> int:
     """Run a simulation and compare it with the solver."""
     bike = _load(args)
     turn = "right" if args.right else "left"
+    posture, motors, bank = _variants(args)
+    bike = api.prepare(bike, turn, posture, motors)
     if args.dt > 0.0005:
         raise CliError(f"--dt {args.dt:g} s is too large: at most 0.0005 s (pybullet's explicit "
                        "gyroscopic term gains energy with fast-spinning wheels above that)")
-    analytic = api.solve(bike, args.radius, speed=args.speed, turn=turn)
+    analytic = api.solve(bike, args.radius, speed=args.speed, turn=turn, bank_deg=bank)
     if not analytic.ok:
         raise CliError(analytic.message())
     progress = None if (args.quiet or args.json) else _progress("simulate", unit="s")
     run = api.simulate(bike, args.radius, args.speed, turn=turn, dt=args.dt,
-                       duration=args.duration, init=args.init, separate_rider=args.rider,
-                       gui=args.gui, progress=progress)
+                       duration=args.duration, init=args.init,
+                       separate_rider=args.rider or not posture.neutral, gui=args.gui,
+                       progress=progress, bank_deg=bank)
     comparison = api.compare(run, analytic)
     if args.json:
         print(api.to_json(api.simulation_record(run, analytic, comparison)))
     else:
         print(api.format_comparison(bike, run, analytic, comparison))
     if args.csv:
-        api.write_settled_csv(args.csv, [api.settled_row(bike, run, analytic, comparison,
-                                                         scenario="cli")])
+        api.write_settled_csv(args.csv, [api.settled_row(
+            bike, run, analytic, comparison, scenario="cli", posture=posture, bank_deg=bank,
+            hub_motor=motors)])
     if args.history:
         api.write_history_csv(args.history, run)
     if args.plot:
@@ -299,7 +369,7 @@ def _progress(label: str, unit: str = ""):
     tty = sys.stderr.isatty()
     last = [0.0]
 
-    def report(done, total):
+    def report(done, total, *_):
         now = time.perf_counter()
         if not tty and done < total and now - last[0] < 5.0:
             return
@@ -313,7 +383,7 @@ def _progress(label: str, unit: str = ""):
 
 
 COMMANDS = dict(bikes=cmd_bikes, show=cmd_show, solve=cmd_solve, map=cmd_map, urdf=cmd_urdf,
-                compare=cmd_compare,
+                compare=cmd_compare, validate=cmd_validate,
                 simulate=cmd_simulate)
 
 

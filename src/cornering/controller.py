@@ -23,9 +23,11 @@ The loops, from the outside in:
    ``k_pe = (3ω² − Ω²)/G``, ``k_ie = ω³/G``, with ``ω = max(PATH_BANDWIDTH,
    PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0``. Leaving the ``Ω²`` term out leaves a slow
    real pole near ``−G k_ie/(G k_pe + Ω²)`` (a 12 s tail on the Venox at 50 m, measured). The
-   correction is clamped to ``±path_authority``. The radial velocity is low-passed with the
-   time constant ``PATH_RATE_FILTER`` first, so that the path loop does not feed the roll loop's
-   oscillations back into the roll target.
+   correction is clamped to ``±path_authority``. The radial velocity may be low-passed with the
+   time constant ``PATH_RATE_FILTER`` (default 0: off; 0.1–0.3 s made no case better, measured).
+   The roll target starts at the measured roll and moves toward ``φ_t`` at most at
+   ``ROLL_TARGET_RATE``: from upright the rider leans in over a few seconds instead of
+   countersteering 20° at once (which capsized the Venox from upright, measured).
 2. **Roll loop, "steer into the fall"** (simulation-findings.md, section 6)::
 
        δ_c = p/R + k1·(φ − φ_t) + k2·φ̇ + k3·∫(φ − φ_t)
@@ -36,12 +38,12 @@ The loops, from the outside in:
    the findings' fixed ``k1 = 1`` is kept.
 3. **Steering servo**: ``τ = K_s (δ_c − δ) − C_s δ̇`` [N·m], about the steering axis, applied
    equal and opposite to the fork and the rear frame. Once settled ``δ̇ = 0`` and ``τ`` is the rider's
-   steering torque, whatever the gains (section 6). ``K_s`` is the findings' 150 N·m/rad; the
-   damping is scheduled with the front assembly's moment of inertia about the steering axis
-   ``I_s`` to a fixed servo damping ratio, ``C_s = max(5, 2 ζ_s sqrt(K_s I_s))`` with
-   ``ζ_s = 0.27`` (the findings' C_s = 5 N·m·s/rad on the Venox, I_s = 0.58 kg·m²). Seed forks
-   with I_s of 1.8–3.9 kg·m² (Yamaha, Grand King, Choinori) otherwise ring at the servo's
-   ~1 Hz resonance and capsize (measured).
+   steering torque, whatever the gains (section 6). The servo is scheduled with the front
+   assembly's moment of inertia about the steering axis ``I_s`` to a fixed natural frequency and
+   damping ratio: ``K_s = I_s ω_s²``, ``C_s = 2 ζ_s ω_s I_s`` with ``ω_s = 16 rad/s`` (the
+   findings' K_s = 150 N·m/rad on the Venox, I_s = 0.58 kg·m²) and ``ζ_s = 0.48``. With the fixed
+   150 N·m/rad, the seed forks of I_s = 1.8–3.9 kg·m² (Yamaha, Grand King, Choinori) ring at the
+   servo's ~1 Hz resonance and capsize (measured).
 4. **Speed loop**: ``τ_drive = f·m·g·r_r + K_pv (V_t − V) + K_iv ∫(V_t − V)`` on the rear axle, with
    ``K_pv = m_eff r_r / T_speed`` and ``K_iv = K_pv / T_speed_i``; ``m_eff`` includes the wheels'
    spin inertia over their radius squared.
@@ -66,16 +68,17 @@ K1_FROUDE = 3.0
 K2_S = 0.3
 #: Roll-error integral gain [1/s].
 K3_PER_S = 0.5
-#: Steering servo stiffness [N·m/rad] and least damping [N·m·s/rad]; 300 N·m/rad excited the weave.
-SERVO_STIFFNESS = 150.0
-SERVO_DAMPING = 5.0
-#: Servo damping ratio C_s / (2 sqrt(K_s I_s)) (dimensionless).
-SERVO_DAMPING_RATIO = 0.27
+#: Steering servo natural frequency sqrt(K_s/I_s) [rad/s] and damping ratio (dimensionless).
+#: 16 rad/s is K_s = 150 N·m/rad on the Venox; twice the stiffness excited its weave.
+SERVO_FREQUENCY = 16.0
+SERVO_DAMPING_RATIO = 0.48
 #: Time constant of the low-pass on the radial velocity in the path loop [s].
 PATH_RATE_FILTER = 0.0
 #: Path loop bandwidth: triple pole at −ω [rad/s], and its floor as a multiple of the yaw rate V/R.
 PATH_BANDWIDTH = 0.5
 PATH_BANDWIDTH_PER_YAW_RATE = 0.8
+#: Largest rate of change of the roll target [rad/s].
+ROLL_TARGET_RATE = math.radians(15.0)
 #: Largest roll-target correction of the path loop [rad].
 PATH_AUTHORITY = math.radians(12.0)
 #: Largest steer command correction from the roll integral [rad].
@@ -103,6 +106,8 @@ class ControllerGains:
         Time constant of the radial-velocity low-pass [s].
     path_authority : float
         Clamp of the path correction [rad].
+    roll_target_rate : float
+        Largest rate of change of the roll target [rad/s].
     k1, k2, k3 : float
         Roll loop: [rad/rad], [s], [1/s].
     roll_integral_limit : float
@@ -126,6 +131,7 @@ class ControllerGains:
     k_ie: float
     rate_filter: float
     path_authority: float
+    roll_target_rate: float
     k1: float
     k2: float
     k3: float
@@ -178,10 +184,10 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
         roll_ff=roll_ff, steer_ff=wheelbase / radius,
         k_pe=(3.0 * w * w - yaw_rate * yaw_rate) / g_lat, k_de=3.0 * w / g_lat, k_ie=w ** 3 / g_lat,
         rate_filter=PATH_RATE_FILTER, path_authority=PATH_AUTHORITY,
+        roll_target_rate=ROLL_TARGET_RATE,
         k1=k1, k2=K2_S, k3=K3_PER_S, roll_integral_limit=ROLL_INTEGRAL_LIMIT,
-        servo_stiffness=SERVO_STIFFNESS,
-        servo_damping=max(SERVO_DAMPING, 2.0 * SERVO_DAMPING_RATIO
-                          * math.sqrt(SERVO_STIFFNESS * steer_inertia)),
+        servo_stiffness=steer_inertia * SERVO_FREQUENCY ** 2,
+        servo_damping=2.0 * SERVO_DAMPING_RATIO * SERVO_FREQUENCY * steer_inertia,
         steer_command_limit=STEER_COMMAND_LIMIT,
         drive_ff=rolling_resistance * mgr, k_pv=k_pv, k_iv=k_pv / SPEED_INTEGRAL_TIME,
         drive_integral_limit=SPEED_INTEGRAL_LIMIT * mgr,
@@ -241,7 +247,7 @@ class RiderController:
         self.path_integral = 0.0     # ∫(r − R) dt [m·s], stored as its roll contribution [rad]
         self.roll_integral = 0.0     # k3 ∫(φ − φ_t) dt, as a steer contribution [rad]
         self.speed_integral = 0.0    # k_iv ∫(V_t − V) dt, as a torque [N·m]
-        self.roll_target = gains.roll_ff
+        self.roll_target = math.nan  # set to the measured roll by the first update
         self.steer_command = gains.steer_ff
         self.radial_rate = 0.0       # low-passed radial velocity [m/s]
 
@@ -265,7 +271,11 @@ class RiderController:
         self.radial_rate += (radial_velocity - self.radial_rate) * dt / (g.rate_filter + dt)
         correction = _clamp(g.k_pe * e + g.k_de * self.radial_rate + self.path_integral,
                             g.path_authority)
-        target = g.roll_ff + correction
+        target = self.roll_target
+        if target != target:                       # first call (NaN): start at the measured roll
+            target = roll
+        step = g.roll_target_rate * dt
+        target += _clamp(g.roll_ff + correction - target, step)
         self.roll_target = target
         roll_err = roll - target
         self.roll_integral = _clamp(self.roll_integral + g.k3 * roll_err * dt,

@@ -201,3 +201,64 @@ def study_figure(curves, path, title: str):
     atomic_save_figure(fig, path)
     plt.close(fig)
     return path
+
+
+def validation_figures(rows: list, outdir) -> list:
+    """Simulation against solver per compared quantity, and error/tolerance against lateral
+    acceleration. ``rows`` are settled-state CSV rows (public names)."""
+    from pathlib import Path
+
+    from .compare import COMPARED
+    from .report import PUBLIC, unit_of
+    outdir = Path(outdir)
+    names = [PUBLIC[q][0] for q in COMPARED]
+    ok_rows = [r for r in rows if r.get(f"sim_{names[0]}") is not None]
+    n = len(names)
+    ncol = 4
+    nrow = math.ceil(n / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.8 * nrow), dpi=100)
+    for ax, name in zip(axes.flat, names):
+        xs = [r[f"solver_{name}"] for r in ok_rows]
+        ys = [r[f"sim_{name}"] for r in ok_rows]
+        colors = ["tab:green" if r.get(f"pass_{name}") else "tab:red" for r in ok_rows]
+        ax.scatter(xs, ys, c=colors, s=22, zorder=3)
+        if xs:
+            lo, hi = min(xs + ys), max(xs + ys)
+            pad = 0.05 * (hi - lo or 1.0)
+            ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], "k--", lw=0.8)
+        ax.set_title(name.rsplit("_", 1)[0].replace("_", " "))
+        ax.set_xlabel(f"solver [{unit_of(name)}]")
+        ax.set_ylabel(f"simulation [{unit_of(name)}]")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    fig.suptitle("Cross-validation: simulation (best estimate) against solver "
+                 "(green within tolerance, red outside)")
+    fig.tight_layout()
+    p1 = outdir / "sim_vs_solver.png"
+    atomic_save_figure(fig, p1)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(10, 6), dpi=110)
+    markers = "os^vD<>pP*hX"
+    for i, name in enumerate(names):
+        xs, ys = [], []
+        for r in ok_rows:
+            err, tol = r.get(f"error_{name}"), r.get(f"tolerance_{name}")
+            if err is None or not tol:
+                continue
+            xs.append(r["solver_lateral_accel_mps2"])
+            ys.append(err / tol)
+        ax.scatter(xs, ys, marker=markers[i % len(markers)], s=26, label=name)
+    ax.axhspan(-1, 1, color="tab:green", alpha=0.08)
+    ax.axhline(1, color="k", lw=0.8, ls="--")
+    ax.axhline(-1, color="k", lw=0.8, ls="--")
+    ax.set_xlabel("Lateral acceleration V²/R [m/s²]")
+    ax.set_ylabel("error / tolerance  (|·| ≤ 1 passes)")
+    ax.set_title("Simulation − solver, in units of each quantity's tolerance")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2, loc="best")
+    p2 = outdir / "error_vs_lateral_accel.png"
+    atomic_save_figure(fig, p2, bbox_inches="tight")
+    plt.close(fig)
+    return [p1, p2]

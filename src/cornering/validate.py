@@ -1,0 +1,215 @@
+"""Cross-validation: run scenarios in the simulation and the solver, compare, report.
+
+For every scenario the simulation runs at its time step dt until it settles, then again at dt/2
+(starting from the first run's settled state, which is the simulation's own, never the
+solver's). pybullet's integrator leaves a bias first-order in dt (simulation-findings.md §5), so
+the best estimate of the continuous-time settled state is the Richardson extrapolation
+``2·X(dt/2) − X(dt)``; that estimate is what is compared with the solver. Both raw states are kept
+in the CSV and the report beside it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+from .compare import COMPARED, TOLERANCES, compare_states, solver_state
+from .scenario import Scenario
+
+ESTIMATES = ("extrapolated", "raw")
+
+
+@dataclass
+class Outcome:
+    """Everything measured for one scenario."""
+
+    scenario: Scenario
+    bike: object = None
+    analytic: object = None
+    run: object = None          # at dt
+    run_half: object = None     # at dt/2
+    state: dict = field(default_factory=dict)   # best estimate (SI)
+    estimate: str = "raw"
+    checks: list = field(default_factory=list)
+    wall_time: float = 0.0
+    error: str = ""
+
+    @property
+    def settled(self) -> bool:
+        """Both runs settled."""
+        return bool(self.run and self.run.settled and (self.run_half is None
+                                                       or self.run_half.settled))
+
+    @property
+    def passed(self) -> bool:
+        """Settled and every quantity within tolerance."""
+        return not self.error and self.settled and all(c.passed for c in self.checks)
+
+    @property
+    def reason(self) -> str:
+        """Why it did not pass, or 'settled'."""
+        if self.error:
+            return self.error
+        for r in (self.run, self.run_half):
+            if r is not None and not r.settled:
+                return f"{r.reason}: {r.detail}"
+        return "settled"
+
+
+def extrapolate(coarse: dict, fine: dict) -> dict:
+    """Richardson extrapolation of a first-order bias: ``2·fine − coarse`` per key."""
+    out = {}
+    for k, v in fine.items():
+        c = coarse.get(k)
+        if v is None or c is None:
+            out[k] = v
+        else:
+            out[k] = 2.0 * v - c
+    return out
+
+
+def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Outcome:
+    """Solve and simulate one scenario; never raises for a physics failure."""
+    from . import api
+    t0 = time.perf_counter()
+    out = Outcome(sc)
+    try:
+        bike = api.prepare(sc.bike, sc.turn, sc.posture, list(sc.hub_motors))
+        out.bike = bike
+        analytic = api.solve(bike, sc.radius, speed=sc.speed, roll=sc.roll, turn=sc.turn,
+                             bank_deg=math.degrees(sc.bank))
+        out.analytic = analytic
+        if not analytic.ok:
+            out.error = f"solver: {analytic.message()}"
+            return out
+        extra = dict(bank_deg=math.degrees(sc.bank),
+                     separate_rider=bike.rider is not None and not sc.posture.neutral)
+        run = api.simulate(bike, sc.radius, analytic.speed, turn=sc.turn, dt=sc.dt,
+                           duration=sc.duration, init=sc.init, progress=progress, **extra)
+        out.run = run
+        out.state, out.estimate = dict(run.state or {}), "raw"
+        if run.settled and extrapolate_dt:
+            half = api.simulate(bike, sc.radius, analytic.speed, turn=sc.turn, dt=sc.dt / 2,
+                                duration=sc.duration, init=sc.init, progress=progress,
+                                resume=run, **extra)
+            out.run_half = half
+            if half.settled:
+                out.state, out.estimate = extrapolate(run.state, half.state), "extrapolated"
+        out.checks = compare_states(out.state, solver_state(analytic), sc.tolerances)
+    except (ValueError, KeyError) as exc:
+        out.error = str(exc.args[0] if exc.args else exc)
+    finally:
+        out.wall_time = time.perf_counter() - t0
+    return out
+
+
+def outcome_row(o: Outcome) -> dict:
+    """One row of the settled-state CSV (the schema of :func:`settled_columns`)."""
+    from .report import QUANTITIES
+    sc = o.scenario
+    row = {"scenario": sc.name, "bike": sc.bike, "turn": sc.turn, "radius_m": sc.radius,
+           "speed_mps": o.analytic.speed if o.analytic else sc.speed, "dt_s": sc.dt,
+           "estimate": o.estimate, "bank_deg": math.degrees(sc.bank),
+           "rider_offset_m": sc.posture.offset, "rider_lean_deg": math.degrees(sc.posture.lean),
+           "hub_motor": "; ".join(m.describe() for m in sc.hub_motors),
+           "settled": o.settled, "reason": o.reason,
+           "settle_time_s": o.run.settle_time if o.run else None, "wall_time_s": o.wall_time}
+    checks = {c.quantity: c for c in o.checks}
+    for key, name, f, _ in QUANTITIES:
+        v = o.state.get(key)
+        row[f"sim_{name}"] = None if v is None else v * f
+        row[f"solver_{name}"] = getattr(o.analytic, key) * f if o.analytic else None
+        if key in checks:
+            c = checks[key]
+            row[f"error_{name}"] = c.error * f if math.isfinite(c.error) else None
+            row[f"tolerance_{name}"] = c.allowed * f if math.isfinite(c.allowed) else None
+            row[f"pass_{name}"] = c.passed
+    row["sim_radius_m"] = o.state.get("radius")
+    row["sim_speed_mps"] = o.state.get("speed")
+    for tag, r in (("dt", o.run), ("half_dt", o.run_half)):
+        st = (r.state or {}) if r is not None else {}
+        for key, name, f, _ in QUANTITIES:
+            v = st.get(key)
+            row[f"sim_{tag}_{name}"] = None if v is None else v * f
+    row["all_pass"] = o.passed
+    return row
+
+
+def settled_columns() -> list[str]:
+    """Header of the settled-state CSV shared by ``simulate --csv`` and ``validate --csv``."""
+    from .report import QUANTITIES
+    cols = ["scenario", "bike", "turn", "radius_m", "speed_mps", "dt_s", "estimate",
+            "bank_deg", "rider_offset_m", "rider_lean_deg", "hub_motor", "settled", "reason",
+            "settle_time_s", "wall_time_s"]
+    for key, name, *_ in QUANTITIES:
+        cols += [f"sim_{name}", f"solver_{name}"]
+        if key in TOLERANCES:
+            cols += [f"error_{name}", f"tolerance_{name}", f"pass_{name}"]
+    cols += ["sim_radius_m", "sim_speed_mps"]
+    for tag in ("dt", "half_dt"):
+        cols += [f"sim_{tag}_{name}" for _, name, *_ in QUANTITIES]
+    cols.append("all_pass")
+    return cols
+
+
+__all__ = ["run_scenario", "outcome_row", "settled_columns", "extrapolate", "Outcome",
+           "COMPARED", "TOLERANCES"]
+
+
+def summary_markdown(outcomes: list, rows: list, total_wall: float) -> str:
+    """The report's summary table (Markdown)."""
+    from .report import PUBLIC
+    n_pass = sum(o.passed for o in outcomes)
+    L = ["# Cross-validation report", "",
+         f"{n_pass}/{len(outcomes)} scenarios pass; total wall time {total_wall:.0f} s.", "",
+         "Compared: the simulation's best estimate of the continuous-time settled state "
+         "(Richardson extrapolation 2·X(dt/2) − X(dt) where both runs settled) against the "
+         "solver. Tolerance per quantity: absolute + relative part of the solver value "
+         "(`cornering.compare.TOLERANCES`).", "",
+         "| scenario | bike | turn | R [m] | V [m/s] | roll [deg] | settled | estimate | "
+         "failing quantities | wall [s] |",
+         "|---|---|---|---|---|---|---|---|---|---|"]
+    for o, r in zip(outcomes, rows):
+        fails = [c.quantity for c in o.checks if not c.passed]
+        roll = r.get("solver_roll_deg")
+        L.append(f"| {o.scenario.name} | {o.scenario.bike} | {o.scenario.turn} | "
+                 f"{o.scenario.radius:g} | {r.get('speed_mps') or 0:.2f} | "
+                 f"{roll if roll is None else format(roll, '.1f')} | "
+                 f"{'yes' if o.settled else 'no: ' + o.reason} | {o.estimate} | "
+                 f"{', '.join(fails) if fails else ('none' if o.checks else '-')} | "
+                 f"{o.wall_time:.0f} |")
+    L += ["", "## Worst error of each quantity", "",
+          "| quantity | worst error | tolerance there | scenario | raw at dt | raw at dt/2 |",
+          "|---|---|---|---|---|---|"]
+    for q in COMPARED:
+        name = PUBLIC[q][0]
+        worst = None
+        for r in rows:
+            e, t = r.get(f"error_{name}"), r.get(f"tolerance_{name}")
+            if e is None or not t:
+                continue
+            if worst is None or abs(e) / t > abs(worst[0]) / worst[1]:
+                worst = (e, t, r)
+        if worst:
+            e, t, r = worst
+            sol = r[f"solver_{name}"]
+            raw = r.get(f"sim_dt_{name}")
+            half = r.get(f"sim_half_dt_{name}")
+            fmt = (lambda v: "-" if v is None else f"{v - sol:+.4g}")
+            L.append(f"| {name} | {e:+.4g} | ±{t:.4g} | {r['scenario']} | {fmt(raw)} | "
+                     f"{fmt(half)} |")
+    return "\n".join(L) + "\n"
+
+
+def write_report(outcomes: list, outdir, total_wall: float) -> list:
+    """Summary Markdown and plots into ``outdir``; returns the paths."""
+    from pathlib import Path
+
+    from .plots import validation_figures
+    from .report import atomic_write_text
+    outdir = Path(outdir)
+    rows = [outcome_row(o) for o in outcomes]
+    p = outdir / "summary.md"
+    atomic_write_text(p, summary_markdown(outcomes, rows, total_wall))
+    return [p] + validation_figures(rows, outdir)
