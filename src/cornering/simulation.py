@@ -78,6 +78,8 @@ MAX_JOINT_VELOCITY = 1000.0
 #: Period of the settle checks [s] and of the progress callback [s].
 SETTLE_CHECK_PERIOD = 0.1
 PROGRESS_PERIOD = 1.0
+#: From upright, the target circle is taken once the roll is within this of atan(V²/gR) [rad].
+CAPTURE_ROLL_TOLERANCE = math.radians(1.0)
 #: Search range of the initial pitch [rad].
 PITCH_SEARCH = 0.5
 #: Camera for :func:`render_snapshot`: distance behind and outside the bike [m], height [m].
@@ -149,8 +151,10 @@ class SimConfig:
     tyre_stiffness, tyre_damping : float
         Radial spring [N/m] and damper [N·s/m] of each tyre.
     init : {"guess", "upright", "analytic"}
-        Initial state: roll atan(V²/gR) and steer p/R on the circle; upright and straight along
-        the circle's tangent; or the steady-state solver's pose (the only use of the solver).
+        Initial state: roll atan(V²/gR) and steer p/R on the circle; upright and straight (the
+        rider leans in with the path loop off, then holds the circle tangent to the rear
+        contact's path at that moment, ``diagnostics["capture_time"]``); or the steady-state
+        solver's pose (the only use of the solver).
     separate_rider : bool
         Rider as a link of its own (same assemblies either way).
     gui : bool
@@ -630,6 +634,11 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     front_k = _wheel_constants(bike.front_wheel, config)
     rear_k = _wheel_constants(bike.rear_wheel, config)
     cx, cy = float(centre[0]), float(centre[1])
+    # From upright the rider first leans in with the path loop off, then takes the circle through
+    # the rear contact tangent to its path as the fixed target (see CAPTURE_ROLL_TOLERANCE).
+    capturing = config.init == "upright"
+    capture_time = None if capturing else 0.0
+    capture_roll = gains.roll_ff - CAPTURE_ROLL_TOLERANCE
     update = ctrl.update
     asin, sqrt = math.asin, math.sqrt
 
@@ -663,6 +672,17 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
             hn = sqrt(ax * ax + ay * ay)          # heading h = unit(a × z) = (ay, -ax, 0)/hn
             w = ls[1][7]
             roll_rate_left = -(w[0] * ay - w[1] * ax) / hn
+            if capturing:
+                if d * roll_left >= capture_roll:
+                    capturing, capture_time = False, t
+                    cx = tr[1][0] - d * radius * vy / v         # inward normal of the velocity
+                    cy = tr[1][1] + d * radius * vx / v
+                    centre = np.array([cx, cy, 0.0])
+                    px, py = tr[1][0] - cx, tr[1][1] - cy
+                    r = sqrt(px * px + py * py)
+                    radial_v = (px * vx + py * vy) / r
+                else:
+                    r, radial_v = radius, 0.0
             steer_torque, drive_torque = update(
                 d * roll_left, d * roll_rate_left, d * steer, d * steer_rate, r, radial_v, v, dt)
             motor(body, motor_ids, TORQUE, forces=[d * steer_torque, drive_torque],
@@ -713,7 +733,7 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
         realtime_factor_overall=t / wall if wall > 0 else math.inf,
         kinetic_energy_initial=ke0, kinetic_energy_final=ke1,
         potential_energy_initial=pe0, potential_energy_final=pe1,
-        gains=gains, centre=tuple(centre),
+        gains=gains, centre=tuple(centre), capture_time=capture_time,
         pose=dict(base_position=tuple(base_pos), base_orientation=tuple(base_orn),
                   joints=joints, separate_rider=config.separate_rider, turn=turn),
     )
