@@ -1,4 +1,7 @@
-"""URDF generation from the bike models (depends on :mod:`cornering.params` only, never pybullet)."""
+"""URDF generation from the bike models.
+
+Depends on :mod:`cornering.params` only; never imports pybullet.
+"""
 
 from .generate import JOINT_NAMES, LINK_NAMES, build_urdf, write_urdf
 

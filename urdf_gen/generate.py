@@ -46,8 +46,8 @@ LINK_NAMES = ("rear_frame", "fork", "front_wheel", "rear_wheel", "rider")
 #: Joint names, parallel to the non-base links of :data:`LINK_NAMES`.
 JOINT_NAMES = ("steer", "front_axle", "rear_axle", "rider_mount")
 
-#: Steering joint range written into the URDF [rad]; pybullet does not enforce it without a
-#: motor or limit constraint, it documents the physical lock-to-lock range.
+#: Steering lock written into the URDF [rad]: pybullet enforces a revolute joint's limits (a stop
+#: at ±45°, measured); a steady turn never comes near it.
 STEER_LIMIT_RAD = math.radians(45.0)
 #: Effort and velocity limits written for the joints (not enforced by pybullet's torque control).
 JOINT_EFFORT_LIMIT = 1.0e4      # N or N·m
@@ -163,8 +163,10 @@ def _link(name: str, body: RigidBody, link_origin, visuals: str) -> str:
     return f"  <link name={quoteattr(name)}>\n{_inertial(body, link_origin)}{visuals}  </link>\n"
 
 
-def _joint(name: str, kind: str, parent: str, child: str, xyz, axis=None, limit=None) -> str:
-    out = [f"  <joint name={quoteattr(name)} type={quoteattr(kind)}>",
+def _joint(name: str, kind: str, parent: str, child: str, xyz, axis=None, limit=None,
+           comment: str = "") -> str:
+    out = ([f"  <!-- {comment} -->"] if comment else []) + [
+           f"  <joint name={quoteattr(name)} type={quoteattr(kind)}>",
            f'    <parent link="{parent}"/>', f'    <child link="{child}"/>',
            f"    {_origin(xyz)}"]
     if axis is not None:
@@ -245,7 +247,8 @@ def _rider_visuals(bike: Bike) -> str:
 # Public API
 # --------------------------------------------------------------------------------------------
 
-def build_urdf(bike: Bike, separate_rider: bool = False) -> str:
+def build_urdf(bike: Bike, separate_rider: bool = False,
+               steer_limit: float | None = STEER_LIMIT_RAD) -> str:
     """URDF text of ``bike`` from its as-built links.
 
     Parameters
@@ -255,6 +258,10 @@ def build_urdf(bike: Bike, separate_rider: bool = False) -> str:
     separate_rider : bool
         Give the rider a link of its own on the fixed joint ``rider_mount``; otherwise the rider
         (if any) is part of ``rear_frame``.
+    steer_limit : float or None
+        Steering lock ±``steer_limit`` [rad]. None writes no lock (lower > upper, which pybullet
+        reads as "no limit"): for free-flight checks of the engine, where the unloaded fork would
+        otherwise swing onto the stop.
 
     Returns
     -------
@@ -293,8 +300,14 @@ def build_urdf(bike: Bike, separate_rider: bool = False) -> str:
     parts.append(_link("rear_wheel", links["rear_wheel"], rc, _wheel_visuals(bike, "rear")))
     if separate_rider:
         parts.append(_link("rider", links["rider"], origin, _rider_visuals(bike)))
+    if steer_limit is None:
+        limit, note = (1.0, -1.0), "lower > upper: no steering lock (pybullet adds no limit)"
+    else:
+        if not steer_limit > 0.0:
+            raise ValueError(f"steer_limit must be positive or None, got {steer_limit!r}")
+        limit, note = (-steer_limit, steer_limit), ""
     parts.append(_joint("steer", "revolute", "rear_frame", "fork", axis_point,
-                        axis=bike.steer_axis, limit=(-STEER_LIMIT_RAD, STEER_LIMIT_RAD)))
+                        axis=bike.steer_axis, limit=limit, comment=note))
     parts.append(_joint("front_axle", "continuous", "fork", "front_wheel", fc - axis_point,
                         axis=(0.0, 1.0, 0.0)))
     parts.append(_joint("rear_axle", "continuous", "rear_frame", "rear_wheel", rc,
@@ -305,7 +318,8 @@ def build_urdf(bike: Bike, separate_rider: bool = False) -> str:
     return "".join(parts)
 
 
-def write_urdf(bike: Bike, path, separate_rider: bool = False) -> Path:
+def write_urdf(bike: Bike, path, separate_rider: bool = False,
+               steer_limit: float | None = STEER_LIMIT_RAD) -> Path:
     """Write :func:`build_urdf` to ``path`` atomically (temporary file, then ``os.replace``).
 
     Returns
@@ -314,7 +328,7 @@ def write_urdf(bike: Bike, path, separate_rider: bool = False) -> Path:
         The path written.
     """
     path = Path(path)
-    text = build_urdf(bike, separate_rider=separate_rider)
+    text = build_urdf(bike, separate_rider=separate_rider, steer_limit=steer_limit)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
     try:
         with os.fdopen(fd, "w") as fh:

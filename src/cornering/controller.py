@@ -37,8 +37,8 @@ The loops, from the outside in:
    steer angle produces grows with ``V²/p`` and must beat gravity ``g``; above ``Fr = k1_froude``
    the findings' fixed ``k1 = 1`` is kept.
 3. **Steering servo**: ``τ = K_s (δ_c − δ) − C_s δ̇`` [N·m], about the steering axis, applied
-   equal and opposite to the fork and the rear frame. Once settled ``δ̇ = 0`` and ``τ`` is the rider's
-   steering torque, whatever the gains (section 6). The servo is scheduled with the front
+   equal and opposite to the fork and the rear frame. Once settled ``δ̇ = 0`` and ``τ`` is the
+   rider's steering torque, whatever the gains (section 6). The servo is scheduled with the front
    assembly's moment of inertia about the steering axis ``I_s`` to a fixed natural frequency and
    damping ratio: ``K_s = I_s ω_s²``, ``C_s = 2 ζ_s ω_s I_s`` with ``ω_s = 16 rad/s`` (the
    findings' K_s = 150 N·m/rad on the Venox, I_s = 0.58 kg·m²) and ``ζ_s = 0.48``. With the fixed
@@ -49,6 +49,14 @@ The loops, from the outside in:
    spin inertia over their radius squared.
 
 Integrators are clamped (anti-windup) at the documented limits.
+
+Known limits (measured, seed models at R = 50 m): the schedule holds every model at 10 m/s
+(12–13° of roll), the Venox and Motorcycle 1 at 19–20 m/s (41–44°), the Yamaha and Grand King
+up to 15 m/s (about 25°). The three bikes whose as-built forks have 1.8–3.9 kg·m² about the
+steering axis (Yamaha, Grand King, Choinori) capsize within 2 s at 17 m/s and above: open loop
+their weave is unstable there, a steering damper makes it worse, and with the steer held by
+the servo the roll oscillation is stable but lightly damped; only roll gains some twenty times
+lower (k1 ≈ 0.05, k2 ≈ 0.01 s) kept the Yamaha up, too weak to recover from the start.
 """
 
 from __future__ import annotations

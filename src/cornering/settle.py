@@ -106,7 +106,7 @@ def window_stats(series: dict, start: int, stop: int) -> tuple[dict, dict]:
 
 def check_settled(series: dict, start: int, stop: int, radius: float, speed: float,
                   th: SettleThresholds) -> Verdict:
-    """Is the trailing window ``[start, stop)`` settled on the circle asked for?
+    """Say whether the trailing window ``[start, stop)`` is settled on the circle asked for.
 
     Parameters
     ----------
@@ -137,7 +137,8 @@ def check_settled(series: dict, start: int, stop: int, radius: float, speed: flo
 
 
 def check_failure(roll: float, finite: bool, kinetic_energy: float, initial_energy: float,
-                  speed: float, target_speed: float, th: SettleThresholds) -> tuple[str, str] | None:
+                  speed: float, target_speed: float,
+                  th: SettleThresholds) -> tuple[str, str] | None:
     """Capsize or divergence, or None when neither.
 
     Parameters

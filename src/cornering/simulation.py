@@ -14,9 +14,9 @@ per call, pybullet-notes.md) evaluates:
 * the normal load of the radial spring-damper ``N = k δ_n + c (−v_P·n)``, zero when ``δ_n ≤ 0``
   and clipped at ≥ 0;
 * the slip angle ``λ = atan2(−v_P·l, v_P·f)``;
-* the longitudinal slip ``κ = −v_s / max(|v_P·f|, KAPPA_SPEED_FLOOR)``, with the carcass slip velocity
-  ``v_s = (v_c + ω_wheel × (P_s − c))·f`` (equivalently ``κ = (ω_s r_e − v_x)/|v_x|`` with r_e the
-  loaded rolling radius);
+* the longitudinal slip ``κ = −v_s / max(|v_P·f|, KAPPA_SPEED_FLOOR)``, with the carcass slip
+  velocity ``v_s = (v_c + ω_wheel × (P_s − c))·f`` (equivalently ``κ = (ω_s r_e − v_x)/|v_x|``
+  with r_e the loaded rolling radius, axle to patch);
 * ``F_x`` from :func:`cornering.tyre.longitudinal_force`, then ``F_y`` from
   :func:`cornering.tyre.lateral_force` with that ``F_x`` (friction ellipse);
 * the force ``N n + F_x f + F_y l`` applied at ``P_s`` in WORLD_FRAME to the wheel link;
@@ -43,11 +43,13 @@ the previous step's pose with velocities in a stale frame: a one-step lag, measu
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import math
 import os
+import sys
 import tempfile
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Protocol
 
@@ -193,8 +195,9 @@ class SimConfig:
             raise ValueError(f"duration must be positive, got {self.duration!r}")
         if not (self.record_every >= self.dt):
             raise ValueError(f"record_every ({self.record_every!r} s) must be at least dt")
-        if not (0.0 < self.settle_window < self.duration + self.settle_window):
-            raise ValueError(f"settle_window must be positive, got {self.settle_window!r}")
+        if not (self.settle_window > 0.0 and self.settle_min_time >= 0.0):
+            raise ValueError(f"settle_window must be positive and settle_min_time non-negative, "
+                             f"got {self.settle_window!r}, {self.settle_min_time!r}")
         if self.init not in INIT_MODES:
             raise ValueError(f"init must be one of {', '.join(INIT_MODES)}, got {self.init!r}")
         if not (self.tyre_stiffness > 0.0 and self.tyre_damping >= 0.0):
@@ -219,7 +222,13 @@ class SimResult:
         Simulated [s] and wall-clock [s] time of the run.
     state : dict
         Window means over the last ``settle_window`` (keys :data:`STATE_KEYS`; SI, into-turn
-        signs), also when not settled (then the last window, for diagnosis).
+        signs), also when not settled (then the last window, for diagnosis). ``roll`` and
+        ``pitch`` are the rear frame's (pitch positive nose down); ``steer`` is the joint angle
+        about the steering axis; ``kinematic_steer`` the angle between the rear and front contact
+        forward directions in the ground plane; ``steer_torque`` the servo's torque;
+        ``drive_force`` the rear tyre's longitudinal force; ``yaw_rate`` the rear frame's
+        vertical angular velocity; ``lateral_accel`` = yaw_rate × speed (V²/R once settled);
+        ``com_radius``/``com_speed`` those of the total centre of mass.
     stds : dict
         Window standard deviations of roll, steer, steer_torque, speed, radius.
     history : dict of ndarray
@@ -362,9 +371,19 @@ def _solve_pose(bike: Bike, psi: float, phi: float, delta: float, surface: Surfa
 # Engine setup
 # --------------------------------------------------------------------------------------------
 
+def _flush_c_stdio() -> None:
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None).fflush(None)
+
+
 @contextlib.contextmanager
 def _capture_fd(fd: int):
-    """Redirect an OS-level file descriptor into a temporary file; yields a reader."""
+    """Redirect an OS-level file descriptor into a temporary file; yields a reader.
+
+    pybullet prints from C (for instance "Bad inertia tensor properties"), so Python's
+    ``sys.stdout`` cannot catch it; C's buffers are flushed before the descriptor is restored.
+    """
+    sys.stdout.flush()
     saved = os.dup(fd)
     tmp = tempfile.TemporaryFile(mode="w+b")
     out = {"text": ""}
@@ -372,6 +391,7 @@ def _capture_fd(fd: int):
         os.dup2(tmp.fileno(), fd)
         yield out
     finally:
+        _flush_c_stdio()
         os.dup2(saved, fd)
         os.close(saved)
         tmp.seek(0)
@@ -383,7 +403,7 @@ class _Engine:
     """A pybullet client with the bike loaded and the spoiling defaults overridden."""
 
     def __init__(self, bike: Bike, dt: float, gravity: float, separate_rider: bool,
-                 gui: bool = False):
+                 gui: bool = False, steer_lock: bool = True):
         import pybullet as pb
         from pybullet_utils.bullet_client import BulletClient
 
@@ -392,14 +412,28 @@ class _Engine:
         self.pb = pb
         self.bike = bike
         with tempfile.TemporaryDirectory(prefix="cornering-urdf-") as tmpdir:
+            kw = {} if steer_lock else {"steer_limit": None}
             path = write_urdf(bike, Path(tmpdir) / f"{bike.key}.urdf",
-                              separate_rider=separate_rider)
+                              separate_rider=separate_rider, **kw)
             with _capture_fd(1) as captured:
                 self.client = BulletClient(pb.GUI if gui else pb.DIRECT)
                 self.cid = self.client._client
-                self.body = self.client.loadURDF(
-                    str(path), flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER)
+                try:
+                    self.body = self.client.loadURDF(str(path), flags=(
+                        pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER))
+                except Exception:
+                    self.close()
+                    raise
         self.load_log = captured["text"]
+        try:
+            self._configure(bike, dt, gravity, separate_rider)
+        except Exception:
+            self.close()
+            raise
+
+    def _configure(self, bike: Bike, dt: float, gravity: float, separate_rider: bool) -> None:
+        """Check the load log and masses; override the spoiling defaults; index by name."""
+        pb = self.pb
         if "inertia" in self.load_log.lower():
             raise RuntimeError(f"pybullet rejected an inertia tensor of {bike.name}: "
                                f"{self.load_log.strip()}")
@@ -413,7 +447,8 @@ class _Engine:
             self.joint[info[1].decode()] = j
             self.link[info[12].decode()] = j
         for name, j in self.joint.items():
-            c.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, targetVelocity=0.0, force=0.0)
+            c.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, targetVelocity=0.0,
+                                    force=0.0)
         for link in self.link.values():
             c.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0,
                              jointDamping=0.0)
@@ -744,6 +779,13 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
         history=hist, diagnostics=diagnostics, config=config)
 
 
+_UP = (0.0, 0.0, 1.0)
+_longitudinal_force = tyre_law.longitudinal_force
+_lateral_force = tyre_law.lateral_force
+_normal_moment = tyre_law.normal_moment
+_rolling_resistance_moment = tyre_law.rolling_resistance_moment
+
+
 def _tyre(ls, spin, k, surface):
     """Contact force and moment of one wheel (plain Python; see the module docstring).
 
@@ -770,10 +812,11 @@ def _tyre(ls, spin, k, surface):
     c = ls[0]
     x, y, z, w = ls[5]
     a = (2.0 * (x * y - z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + x * w))
-    n = surface.normal(c[0], c[1])
+    flat = surface.__class__ is FlatSurface          # the plane needs no per-point queries
+    n = _UP if flat else surface.normal(c[0], c[1])
     P, f, lat, gamma, _r_roll = torus_contact_scalar(c, a, rho, t, n)
     nx, ny, nz = n
-    pen = (surface.height(P[0], P[1]) - P[2]) * nz
+    pen = ((surface.z0 if flat else surface.height(P[0], P[1])) - P[2]) * nz
     sx, sy, sz = P[0] + pen * nx, P[1] + pen * ny, P[2] + pen * nz     # patch on the surface
     rx, ry, rz = sx - c[0], sy - c[1], sz - c[2]
     v = ls[6]
@@ -800,11 +843,11 @@ def _tyre(ls, spin, k, surface):
     kappa = -v_slip / (vf if vf > KAPPA_SPEED_FLOOR else
                        (-vf if -vf > KAPPA_SPEED_FLOOR else KAPPA_SPEED_FLOOR))
     slip = math.atan2(-vl, vf)
-    fxl = tyre_law.longitudinal_force(p, kappa, load)
-    fyl = tyre_law.lateral_force(p, slip, gamma, load, fxl)
-    mz = tyre_law.normal_moment(p, slip, gamma, load, fyl)     # aligning −t F_y + twisting M1 γ
+    fxl = _longitudinal_force(p, kappa, load)
+    fyl = _lateral_force(p, slip, gamma, load, fxl)
+    mz = _normal_moment(p, slip, gamma, load, fyl)       # aligning −t F_y + twisting M1 γ
     r_eff = -axr_f if axr_f < 0.0 else axr_f
-    m_rr = tyre_law.rolling_resistance_moment(p, load, r_eff)
+    m_rr = _rolling_resistance_moment(p, load, r_eff)
     sgn = spin / SPIN_SIGN_RATE if -SPIN_SIGN_RATE < spin < SPIN_SIGN_RATE else \
         (1.0 if spin > 0.0 else -1.0)
     force = (load * nx + fxl * fx_ + fyl * lx, load * ny + fxl * fy_ + fyl * ly,
@@ -922,7 +965,8 @@ def free_flight(bike: Bike, duration: float, dt: float = 5.0e-4, spin: float = 6
     The bike starts upright with both wheels spinning at ``spin`` [rad/s] relative to their
     carriers and the whole body yawing at ``yaw_rate`` [rad/s] (and rolling at ``roll_rate``).
     In zero gravity (``gravity=False``) the kinetic energy and the angular momentum about the
-    origin are exact invariants; their drift measures the integrator.
+    origin are exact invariants; their drift measures the integrator. The URDF is built without
+    the steering lock: the unloaded fork precesses freely and would otherwise hit the stop.
 
     Returns
     -------
@@ -931,7 +975,7 @@ def free_flight(bike: Bike, duration: float, dt: float = 5.0e-4, spin: float = 6
     """
     if dt > MAX_DT * (1.0 + 1e-9):
         raise ValueError(f"dt = {dt * 1e3:g} ms is larger than {MAX_DT * 1e3:g} ms")
-    engine = _Engine(bike, dt, bike.gravity if gravity else 0.0, False)
+    engine = _Engine(bike, dt, bike.gravity if gravity else 0.0, False, steer_lock=False)
     try:
         c, body = engine.client, engine.body
         pose = _pose_for(bike, 0.0, 0.0, 0.0, 0.0, FlatSurface(), 0.0)[0]
@@ -999,9 +1043,8 @@ def render_snapshot(bike: Bike, result_or_state, path, width: int = 800, height:
             base_pos, base_orn = pose["base_position"], pose["base_orientation"]
             pos, orn = c.multiplyTransforms(base_pos, base_orn, *engine.base_inertial)
             c.resetBasePositionAndOrientation(body, pos, orn)
-            for name, q in pose["joints"].items():
-                if name in engine.joint:
-                    c.resetJointState(body, engine.joint[name], q, 0.0)
+            for name in ("steer", "front_axle", "rear_axle"):
+                c.resetJointState(body, engine.joint[name], pose["joints"][name], 0.0)
             centre = np.asarray(result_or_state.diagnostics["centre"], dtype=float)
             radius = result_or_state.radius
         else:

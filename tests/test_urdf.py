@@ -1,0 +1,177 @@
+"""The generated URDF of every model: it parses, pybullet loads it silently, and each assembly's
+mass, centre of mass and inertia tensor, as pybullet holds them, equal the as-built model.
+
+One generic test over every file in ``models/bikes`` (with and without a separate rider where
+the bike has one). pybullet's own numbers are read back with ``getDynamicsInfo`` (mass, local
+inertial frame, principal moments) and ``getLinkState`` (CoM pose), at zero joint angles with the
+URDF base frame at the world origin, so that the world frame is the bike's reference frame.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cornering.massprops import RigidBody, combine
+from cornering.params import known_bikes, load_bike
+from urdf_gen import build_urdf, write_urdf
+
+pybullet = pytest.importorskip("pybullet")
+
+#: Relative tolerance of mass, CoM and inertia against the as-built model.
+REL_TOL = 1e-6
+
+CASES = [(k, rider) for k in known_bikes() for rider in (False, True)
+         if not rider or load_bike(k).rider is not None]
+
+
+@contextlib.contextmanager
+def captured_stdout():
+    """Capture the OS-level stdout (pybullet prints from C) into a dict's ``text``."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    out = {"text": ""}
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 1)
+        try:
+            yield out
+        finally:
+            with contextlib.suppress(Exception):
+                ctypes.CDLL(None).fflush(None)     # pybullet prints from C
+            os.dup2(saved, 1)
+            os.close(saved)
+            tmp.seek(0)
+            out["text"] = tmp.read().decode(errors="replace")
+
+
+def _quat_matrix(q) -> np.ndarray:
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+@pytest.fixture(scope="module")
+def client():
+    with captured_stdout():
+        cid = pybullet.connect(pybullet.DIRECT)
+    yield cid
+    pybullet.disconnect(cid)
+
+
+def _load(cid, bike, rider, tmp_path):
+    path = write_urdf(bike, tmp_path / f"{bike.key}.urdf", separate_rider=rider)
+    with captured_stdout() as log:
+        body = pybullet.loadURDF(str(path), physicsClientId=cid, flags=(
+            pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_MAINTAIN_LINK_ORDER))
+    links = {"rear_frame": -1}
+    joints = {}
+    for j in range(pybullet.getNumJoints(body, physicsClientId=cid)):
+        info = pybullet.getJointInfo(body, j, physicsClientId=cid)
+        links[info[12].decode()] = j
+        joints[info[1].decode()] = j
+    return body, links, joints, log["text"]
+
+
+def _pybullet_bodies(cid, body, links) -> dict:
+    """Each link as a RigidBody, from pybullet's own mass properties (world = reference frame)."""
+    out = {}
+    for name, j in links.items():
+        mass, _, principal, _, _ = pybullet.getDynamicsInfo(body, j, physicsClientId=cid)[:5]
+        if j == -1:
+            pos, orn = pybullet.getBasePositionAndOrientation(body, physicsClientId=cid)
+        else:
+            st = pybullet.getLinkState(body, j, computeForwardKinematics=1, physicsClientId=cid)
+            pos, orn = st[0], st[1]
+        rot = _quat_matrix(orn)
+        out[name] = RigidBody(name, mass, np.array(pos), rot @ np.diag(principal) @ rot.T)
+    return out
+
+
+def _assert_body_close(got: RigidBody, want: RigidBody, length: float):
+    assert got.mass == pytest.approx(want.mass, rel=REL_TOL), want.name
+    np.testing.assert_allclose(got.com, want.com, rtol=0, atol=REL_TOL * length,
+                               err_msg=f"{want.name} CoM")
+    scale = float(np.max(np.abs(want.inertia)))
+    np.testing.assert_allclose(got.inertia, want.inertia, rtol=0, atol=REL_TOL * scale,
+                               err_msg=f"{want.name} inertia")
+
+
+@pytest.mark.parametrize("key,rider", CASES, ids=[f"{k}{'-rider' if r else ''}" for k, r in CASES])
+def test_urdf_matches_as_built(key, rider, client, tmp_path):
+    bike = load_bike(key)
+    text = build_urdf(bike, separate_rider=rider)
+    root = ET.fromstring(text)
+    names = {e.get("name") for e in root.findall("link")}
+    want_links = {"rear_frame", "fork", "front_wheel", "rear_wheel"}
+    want_links |= {"rider"} if rider else set()
+    assert names == want_links
+    joints = {e.get("name"): e.get("type") for e in root.findall("joint")}
+    assert joints == {"steer": "revolute", "front_axle": "continuous", "rear_axle": "continuous",
+                      **({"rider_mount": "fixed"} if rider else {})}
+    assert not root.findall(".//collision"), "tyre forces come from our law: no collision shapes"
+    assert all(link.find("visual") is not None for link in root.findall("link"))
+
+    body, links, _, log = _load(client, bike, rider, tmp_path)
+    assert "inertia" not in log.lower(), log
+    for j in links.values():
+        assert pybullet.getCollisionShapeData(body, j, physicsClientId=client) == ()
+
+    got = _pybullet_bodies(client, body, links)
+    for name, link in bike.links(separate_rider=rider).items():
+        _assert_body_close(got[name], link, bike.wheelbase)
+    rear_parts = ["rear_frame", "rear_wheel"] + (["rider"] if rider else [])
+    _assert_body_close(combine("front", [got["fork"], got["front_wheel"]]), bike.front,
+                       bike.wheelbase)
+    _assert_body_close(combine("rear", [got[n] for n in rear_parts]), bike.rear, bike.wheelbase)
+
+
+@pytest.mark.parametrize("key", known_bikes())
+def test_steer_joint_turns_about_the_steering_axis(key, client, tmp_path):
+    bike = load_bike(key)
+    body, links, joints, _ = _load(client, bike, False, tmp_path)
+    angle = 0.3
+    pybullet.resetJointState(body, joints["steer"], angle, physicsClientId=client)
+    centre = pybullet.getLinkState(body, links["front_wheel"], computeForwardKinematics=1,
+                                   physicsClientId=client)[4]
+    s = np.asarray(bike.steer_axis)
+    q = np.asarray(bike.steer_axis_point)
+    k = np.array([[0, -s[2], s[1]], [s[2], 0, -s[0]], [-s[1], s[0], 0]])
+    rot = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
+    want = q + rot @ (np.asarray(bike.front_wheel.centre) - q)
+    np.testing.assert_allclose(centre, want, atol=1e-9)
+    rear = pybullet.getLinkState(body, links["rear_wheel"], computeForwardKinematics=1,
+                                 physicsClientId=client)[4]
+    np.testing.assert_allclose(rear, bike.rear_wheel.centre, atol=1e-12)
+
+
+def test_rider_requested_without_rider_body():
+    riderless = [k for k in known_bikes() if load_bike(k).rider is None]
+    if not riderless:
+        pytest.skip("every model has a rider body")
+    bike = load_bike(riderless[0])
+    with pytest.raises(ValueError, match="no separate rider"):
+        build_urdf(bike, separate_rider=True)
+
+
+def test_write_urdf_is_atomic_and_complete(tmp_path):
+    bike = load_bike(known_bikes()[0])
+    path = write_urdf(bike, tmp_path / "bike.urdf")
+    assert path.read_text() == build_urdf(bike)
+    assert [p.name for p in tmp_path.iterdir()] == ["bike.urdf"], "no temporary file left"
+
+
+def test_urdf_gen_does_not_import_pybullet():
+    code = "import sys, urdf_gen; sys.exit(1 if 'pybullet' in sys.modules else 0)"
+    assert subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).parent).returncode == 0
