@@ -56,10 +56,32 @@ def test_as_built_links_are_physical_and_sum_to_assemblies(name):
     assert np.allclose(bike.front.com, bike.printed_front.com)
     assert np.allclose(bike.rear.com, bike.printed_rear.com)
     for c in bike.corrections:
-        assert c.isotropic_kgm2 > 0
+        assert c.added_trace > 0
+        assert np.all(np.linalg.eigvalsh(c.added) > -1e-12)
         delta = (bike.front if c.link == "fork" else bike.rear).inertia - (
             bike.printed_front if c.link == "fork" else bike.printed_rear).inertia
-        assert np.allclose(delta, c.isotropic_kgm2 * np.eye(3), atol=1e-9)
+        assert np.allclose(delta, c.added, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["grand-king", "choinori", "yamaha"])
+def test_principal_correction_leaves_the_steering_axis_alone(name):
+    """These tables cannot hold the wheel about the fork's transverse axes only: the correction
+    must not add inertia about the steering axis (it would make the steering sluggish)."""
+    bike = load_bike(name)
+    s = bike.steer_axis
+    added = s @ bike.front.inertia @ s - s @ bike.printed_front.inertia @ s
+    total = sum(c.added_trace for c in bike.corrections)
+    assert added < 0.05 * total
+
+
+def test_principal_correction_is_not_larger_than_isotropic():
+    from cornering.massprops import (isotropic_correction, principal_correction, subtract)
+    for name in known_bikes():
+        bike = load_bike(name)
+        fork = subtract("fork", bike.printed_front, bike.front_wheel.body("w"))
+        iso = 3 * isotropic_correction(fork)
+        pri = np.trace(principal_correction(fork, 0.0))
+        assert pri <= iso + 1e-9
 
 
 def test_motorcycle1_front_com_convention():

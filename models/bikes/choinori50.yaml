@@ -41,4 +41,7 @@ rear_assembly:
 # No separable rider: the seed's rider body (table 5-6, measured on the Grand King) does not fit
 # inside this rear table: the remaining 35 kg motorcycle would need its CoM 0.14 m above the ground, and its inertia would need a 14 kg m^2 correction. The rider stays merged in the rear assembly.
 corrections:
-  policy: isotropic
+  # Smallest documented correction that makes every link physical: the least inertia added along
+  # the link's principal axes (minimum trace; each principal moment at least 2 % of the printed
+  # assembly's largest, triangle inequality with a 1 % margin). Axes that are fine get nothing.
+  policy: principal

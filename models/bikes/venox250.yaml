@@ -51,7 +51,7 @@ rear_assembly:                    # rear frame + rear wheel + rider
 rider:                            # the rider body inside the rear assembly (seed table 5-6)
   body: lin-rider
 corrections:
-  # Smallest documented correction that makes every link physically valid: an isotropic inertia
-  # c * identity added to the fork (front assembly minus wheel) and, if needed, to the rear frame.
-  # c is the least value giving a triangle-inequality slack of 1 % of the largest principal moment.
-  policy: isotropic
+  # Smallest documented correction that makes every link physical: the least inertia added along
+  # the link's principal axes (minimum trace; each principal moment at least 2 % of the printed
+  # assembly's largest, triangle inequality with a 1 % margin). Axes that are fine get nothing.
+  policy: principal

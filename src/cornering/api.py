@@ -196,9 +196,7 @@ def describe_bike(bike: _params.Bike) -> str:
     if bike.corrections:
         add("  corrections:")
         for c in bike.corrections:
-            add(f"    {c.link}: +{c.isotropic_kgm2:.4f} kg m^2 on each axis, because the "
-                f"{c.reason}; principal moments {', '.join(f'{v:.4f}' for v in c.principal_before)}"
-                f" -> {', '.join(f'{v:.4f}' for v in c.principal_after)}")
+            add(f"    {c.describe()}")
     else:
         add("  corrections: none")
     add(f"  rider: {'separable body ' + bike.rider.name if bike.rider else 'merged (not separable)'}")

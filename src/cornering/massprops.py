@@ -129,9 +129,52 @@ def isotropic_correction(body: RigidBody) -> float:
     return float(c)
 
 
+#: Smallest principal moment a corrected link keeps, as a fraction of the largest one of the
+#: printed assembly it came from.
+PRINCIPAL_FLOOR = 0.02
+
+
+def principal_correction(body: RigidBody, floor: float) -> np.ndarray:
+    """Least added inertia, per principal axis, that makes ``body`` physical [kg·m²].
+
+    Minimises the trace of the added tensor ``Σ c_i e_i e_iᵀ`` (``e_i`` the body's principal
+    axes, ``c_i ≥ 0``) subject to every new principal moment being at least ``floor`` and the
+    triangle inequality with the margin :data:`TRIANGLE_MARGIN`. Unlike an isotropic
+    correction it leaves alone the axes that need nothing: for a fork whose table cannot hold
+    the wheel about its transverse axes, the moment about the steering axis stays as printed.
+    Returns the added tensor (zero when the body is already physical).
+    """
+    from scipy.optimize import linprog
+    sym = 0.5 * (body.inertia + body.inertia.T)
+    lam, vec = np.linalg.eigh(sym)
+    if inertia_problem(sym) is None and lam[0] >= floor:
+        return np.zeros((3, 3))
+    # variables c_0..c_2; minimise sum c; constraints as A_ub c <= b_ub
+    A, b = [], []
+    for i in range(3):
+        row = np.zeros(3)
+        row[i] = -1.0
+        A.append(row)
+        b.append(lam[i] - floor)               # lam_i + c_i >= floor
+    for k in range(3):
+        i, j = [m for m in range(3) if m != k]
+        row = np.zeros(3)
+        row[i] = row[j] = -1.0
+        row[k] = 1.0 + TRIANGLE_MARGIN        # (1+m)(lam_k+c_k) <= lam_i+c_i+lam_j+c_j
+        A.append(row)
+        b.append(lam[i] + lam[j] - (1.0 + TRIANGLE_MARGIN) * lam[k])
+    res = linprog(np.ones(3), A_ub=np.array(A), b_ub=np.array(b), bounds=[(0, None)] * 3,
+                  method="highs")
+    if not res.success:  # pragma: no cover - the LP is always feasible (large c_i work)
+        raise ValueError(f"no principal-axis correction found for {body.name}")
+    c = res.x * (1.0 + 1e-9) + 1e-12
+    return (vec * c) @ vec.T
+
+
 def with_added_inertia(body: RigidBody, c: float) -> RigidBody:
     """Return ``body`` with ``c·identity`` added to its inertia tensor."""
-    return RigidBody(body.name, body.mass, body.com, body.inertia + c * np.eye(3))
+    added = c * np.eye(3) if np.isscalar(c) else np.asarray(c)
+    return RigidBody(body.name, body.mass, body.com, body.inertia + added)
 
 
 def rotation_y(angle: float) -> np.ndarray:

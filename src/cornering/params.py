@@ -28,8 +28,9 @@ import numpy as np
 import yaml
 
 from . import tyre as tyre_law
-from .massprops import (RigidBody, combine, inertia_problem, isotropic_correction,
-                        parallel_axis, subtract, with_added_inertia)
+from .massprops import (PRINCIPAL_FLOOR, RigidBody, combine, inertia_problem,
+                        isotropic_correction, parallel_axis, principal_correction, subtract,
+                        with_added_inertia)
 
 GRAVITY = 9.81  # m/s^2, as in the seed thesis and the Whipple benchmark
 
@@ -37,6 +38,9 @@ GRAVITY = 9.81  # m/s^2, as in the seed thesis and the Whipple benchmark
 WHEEL_GYRATION_FRACTION = 0.95
 #: A default wheel never takes more than this fraction of its assembly's (rider-less) mass.
 WHEEL_MASS_CAP_FRACTION = 0.7
+#: How a link that is not physical is corrected: least added inertia per principal axis
+#: ("principal", the default), c·identity ("isotropic"), or refused ("none").
+CORRECTION_POLICIES = ("principal", "isotropic", "none")
 
 
 class ModelError(ValueError):
@@ -266,13 +270,32 @@ class Wheel:
 
 @dataclass(frozen=True)
 class Correction:
-    """A documented change from the printed table to the as-built set."""
+    """A documented change from the printed table to the as-built set.
+
+    ``added`` is the inertia tensor added to the link (reference axes) [kg·m²].
+    """
 
     link: str
-    isotropic_kgm2: float
+    added: np.ndarray
+    policy: str
     reason: str
     principal_before: tuple
     principal_after: tuple
+
+    @property
+    def added_trace(self) -> float:
+        """Sum of the added principal moments [kg·m²]."""
+        return float(np.trace(self.added))
+
+    def describe(self) -> str:
+        """One line: what was added, along which axes."""
+        w, v = np.linalg.eigh(0.5 * (self.added + self.added.T))
+        parts = [f"{wi:.4f} about ({vi[0]:+.2f}, {vi[1]:+.2f}, {vi[2]:+.2f})"
+                 for wi, vi in zip(w, v.T) if wi > 1e-9]
+        return (f"{self.link}: added {', '.join(parts)} kg m^2 ({self.policy}), because the "
+                f"{self.reason}; principal moments "
+                f"{', '.join(f'{x:.4f}' for x in self.principal_before)} -> "
+                f"{', '.join(f'{x:.4f}' for x in self.principal_after)}")
 
 
 @dataclass(frozen=True)
@@ -606,24 +629,27 @@ def load_bike_file(path) -> Bike:
     # ---- links and corrections -----------------------------------------------------------
     corrections = []
 
-    def fixed(rd: _Reader, link: RigidBody, policy: str, why: str) -> RigidBody:
+    def fixed(rd: _Reader, link: RigidBody, policy: str, why: str, scale: float) -> RigidBody:
         problem = inertia_problem(link.inertia)
         if problem is None:
             return link
-        if policy != "isotropic":
+        if policy == "none":
             rd.fail("inertia_kgm2", f"{why}: the {link.name} {problem}, and the file's "
                     f"correction policy is {policy!r}")
-        c = isotropic_correction(link)
-        out = with_added_inertia(link, c)
-        corrections.append(Correction(link.name, c, f"{why}: {problem}",
+        if policy == "isotropic":
+            added = isotropic_correction(link) * np.eye(3)
+        else:
+            added = principal_correction(link, PRINCIPAL_FLOOR * scale)
+        out = with_added_inertia(link, added)
+        corrections.append(Correction(link.name, added, policy, f"{why} {problem}",
                                       tuple(link.principal_moments()),
                                       tuple(out.principal_moments())))
         return out
 
     cor = r.sub("corrections", optional=True)
-    policy = cor.text("policy", "isotropic") if cor else "none"
-    if policy not in ("isotropic", "none"):
-        cor.fail("policy", f"must be 'isotropic' or 'none', got {policy!r}")
+    policy = cor.text("policy", "principal") if cor else "none"
+    if policy not in CORRECTION_POLICIES:
+        cor.fail("policy", f"must be one of {', '.join(CORRECTION_POLICIES)}, got {policy!r}")
 
     def wheel_obj(side, nominal):
         ws, radius, rho, spin, mass, transverse, defaulted, tyre_ref = wheels[side]
@@ -646,9 +672,10 @@ def load_bike_file(path) -> Bike:
     except ValueError as exc:
         raise ModelError(path, "wheels", str(exc)) from None
     fork = fixed(fa, fork, policy, "front assembly minus front wheel" if front_includes_wheel
-                 else "front assembly")
+                 else "front assembly", printed_front.principal_moments()[-1])
     frame = fixed(ra, frame, policy, "rear assembly minus rear wheel" +
-                  (" and rider" if rider is not None and rear_includes_rider else ""))
+                  (" and rider" if rider is not None and rear_includes_rider else ""),
+                  printed_rear.principal_moments()[-1])
     if rider is not None and not rear_includes_rider:
         rider = None  # a rider body named but not part of the tables is not carried
 

@@ -1,0 +1,31 @@
+"""The cross-validation set: every scenario in scenarios/ settles and agrees with the solver.
+
+Each scenario runs at its dt and at dt/2 (resumed from the first run's settled state); the
+Richardson estimate 2·X(dt/2) − X(dt) is compared with the solver quantity by quantity, with the
+tolerances of cornering.compare.TOLERANCES (and any override in the scenario file).
+"""
+
+import pytest
+
+from cornering.scenario import load_scenarios, scenario_files
+from cornering.validate import run_scenario
+
+SCENARIOS = [s for f in scenario_files() for s in load_scenarios(f)]
+
+
+def test_the_set_covers_every_seed_bike_and_both_directions():
+    bikes = {s.bike for s in SCENARIOS}
+    assert {"motorcycle1", "grand-king", "venox", "yamaha", "choinori"} <= bikes
+    assert {s.turn for s in SCENARIOS} == {"left", "right"}
+    for b in ("motorcycle1", "grand-king", "venox", "yamaha", "choinori"):
+        assert sum(s.bike == b for s in SCENARIOS) >= 6
+
+
+@pytest.mark.parametrize("sc", SCENARIOS, ids=[s.name for s in SCENARIOS])
+def test_scenario_agrees_with_solver(sc):
+    o = run_scenario(sc)
+    assert o.settled, o.reason
+    assert o.estimate == "extrapolated"
+    failing = [f"{c.quantity}: sim {c.sim:.6g} solver {c.solver:.6g} error {c.error:+.3g} "
+               f"allowed {c.allowed:.3g}" for c in o.checks if not c.passed]
+    assert not failing, "; ".join(failing)
