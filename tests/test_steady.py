@@ -250,3 +250,19 @@ def test_batch_equals_single(venox):
     assert b.x.shape == (3, N_UNKNOWNS + 1)
     r, _ = evaluate(VehicleData.from_bike(venox), b.x[:, :N_UNKNOWNS], R, V, np.ones(3))
     assert np.max(np.abs(r)) < 1e-10
+
+
+def test_radial_compliance_lowers_the_wheels_by_load_over_stiffness(venox):
+    k = 2e6
+    soft = solve_turn(venox, 50.0, 20.0, tyre_stiffness=k)
+    assert soft.ok and soft.residual < 1e-8
+    w = venox.rear_wheel
+    centre = soft.bodies["contacts"]["rear"]["wheel_centre"]
+    expected = w.torus_radius * math.cos(soft.roll) + w.crown_radius - soft.normal_load_rear / k
+    assert centre[2] == pytest.approx(expected, abs=1e-12)
+    stiff = solve_turn(venox, 50.0, 20.0, tyre_stiffness=1e13)
+    rigid = solve_turn(venox, 50.0, 20.0)
+    assert stiff.roll == pytest.approx(rigid.roll, abs=1e-8)
+    assert stiff.steer_torque == pytest.approx(rigid.steer_torque, abs=1e-6)
+    # a softer tyre is a thinner one: less roll at high lean (simulation-findings.md §4)
+    assert soft.roll < rigid.roll

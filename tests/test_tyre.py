@@ -506,3 +506,15 @@ def test_params_are_frozen_and_floats():
     q.validate()
     with pytest.raises(TypeError, match="d4"):
         dataclasses.replace(p, d4="1.2")
+
+
+def test_float_entry_point_equals_public_functions():
+    from cornering.tyre import (lateral_force, longitudinal_force, normal_moment, seed_front,
+                                tyre_forces_float)
+    p = seed_front(900.0)
+    for slip, camber, load, kappa in ((0.03, 0.5, 1000.0, 0.01), (-0.08, -0.2, 400.0, -0.2),
+                                      (0.2, 0.9, 0.0, 0.05)):
+        fx, fy, mz = tyre_forces_float(p, slip, camber, load, kappa)
+        assert fx == longitudinal_force(p, kappa, load)
+        assert fy == lateral_force(p, slip, camber, load, fx)
+        assert mz == normal_moment(p, slip, camber, load, fy)

@@ -47,18 +47,19 @@ def prepare(bike, turn: str = "left", posture=None, hub_motor=None) -> _params.B
 
 def solve(bike, radius: float, speed: float | None = None, roll_deg: float | None = None,
           turn: str = "left", roll: float | None = None, bank_deg: float = 0.0,
-          posture=None, hub_motor=None) -> SteadyResult:
+          posture=None, hub_motor=None, tyre_stiffness: float | None = None) -> SteadyResult:
     """Solve one steady turn: radius [m] and either speed [m/s] or roll (``roll_deg`` or rad).
 
     ``bike`` may be a :class:`Bike` or a name; ``bank_deg`` inclines the road toward the turn
-    centre; ``posture`` and ``hub_motor`` as in :func:`prepare`. See
-    :func:`cornering.steady.solve_turn`.
+    centre; ``posture`` and ``hub_motor`` as in :func:`prepare`; ``tyre_stiffness`` [N/m] gives
+    radially compliant tyres (default rigid). See :func:`cornering.steady.solve_turn`.
     """
     bike = prepare(bike, turn, posture, hub_motor)
     if roll_deg is not None:
         roll = math.radians(roll_deg)
     return solve_turn(bike, float(radius), speed=None if speed is None else float(speed),
-                      roll=roll, turn=turn, bank=math.radians(bank_deg))
+                      roll=roll, turn=turn, bank=math.radians(bank_deg),
+                      tyre_stiffness=tyre_stiffness)
 
 
 def simulate(bike, radius: float, speed: float, turn: str = "left", dt: float = 0.0005,
@@ -260,7 +261,11 @@ def format_comparison(bike, run, analytic: SteadyResult, comparison) -> str:
                   f"{run.sim_time / max(run.wall_time, 1e-9):.1f}x real time)")
     else:
         status = f"did NOT settle: {run.reason} ({run.detail})"
-    L = [head, status, ""]
+    L = [head, status]
+    k = getattr(analytic, "tyre_stiffness", None)
+    if k:
+        L.append(f"solver with the simulation's radial tyre stiffness ({k / 1e6:g} MN/m)")
+    L.append("")
     L.append(f"  {'quantity':<24} {'simulation':>11} {'solver':>11} {'error':>10} "
              f"{'tolerance':>10}  ")
     checks = {c.quantity: c for c in comparison}

@@ -335,7 +335,9 @@ def cmd_simulate(args) -> int:
     if args.dt > 0.0005:
         raise CliError(f"--dt {args.dt:g} s is too large: at most 0.0005 s (pybullet's explicit "
                        "gyroscopic term gains energy with fast-spinning wheels above that)")
-    analytic = api.solve(bike, args.radius, speed=args.speed, turn=turn, bank_deg=bank)
+    from .simulation import TYRE_STIFFNESS
+    analytic = api.solve(bike, args.radius, speed=args.speed, turn=turn, bank_deg=bank,
+                         tyre_stiffness=TYRE_STIFFNESS)
     if not analytic.ok:
         raise CliError(analytic.message())
     progress = None if (args.quiet or args.json) else _progress("simulate", unit="s")

@@ -117,10 +117,16 @@ class VehicleData:
     tyre_r: tl.TyreParams
     wheelbase: float
     mass: float
+    tyre_stiffness: float | None = None   # radial [N/m]; None: rigid tyres
 
     @classmethod
-    def from_bike(cls, bike: Bike) -> "VehicleData":
-        """Collect the as-built bodies and wheel data of ``bike``."""
+    def from_bike(cls, bike: Bike, tyre_stiffness: float | None = None) -> "VehicleData":
+        """Collect the as-built bodies and wheel data of ``bike``.
+
+        With ``tyre_stiffness`` [N/m] each tyre is radially compliant: its crown is compressed
+        by N/k along the road normal, as the simulation's spring does, so the contact patch on
+        the road lies N/k closer to the wheel centre.
+        """
         fr, rr = bike.front, bike.rear
         fw, rw = bike.front_wheel, bike.rear_wheel
         return cls(bike.gravity, fr.mass, rr.mass, fr.com, rr.com, fr.inertia, rr.inertia,
@@ -128,7 +134,7 @@ class VehicleData:
                    fw.torus_radius, fw.crown_radius, rw.torus_radius, rw.crown_radius,
                    fw.spin_momentum_inertia, rw.spin_momentum_inertia, fw.tyre, rw.tyre,
                    bike.wheelbase,
-                   fr.mass + rr.mass)
+                   fr.mass + rr.mass, tyre_stiffness)
 
 
 def _cone_normals(points, centre, bank):
@@ -151,14 +157,18 @@ def _contact(centre_w, axis_w, rho, t, turn_centre, bank):
     return torus_contact(centre_w, axis_w, rho, t, n), n
 
 
-def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None):
+def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None, loads=None):
     """World pose of both assemblies and both contacts for the given attitude (batched).
 
     The rear contact point is placed at the origin, on the road; the road is flat, or with
-    ``bank`` a cone about the vertical axis through the turn centre (0, d·R, 0). Returns a dict
-    of arrays.
+    ``bank`` a cone about the vertical axis through the turn centre (0, d·R, 0). With a radial
+    tyre stiffness, ``loads`` (front, rear) [N] compress the crowns. Returns a dict of arrays.
     """
     n = psi.shape[0]
+    t_f, t_r = vd.t_f, vd.t_r
+    if vd.tyre_stiffness and loads is not None:
+        t_f = vd.t_f - np.maximum(loads[0], 0.0) / vd.tyre_stiffness
+        t_r = vd.t_r - np.maximum(loads[1], 0.0) / vd.tyre_stiffness
     if R is None:
         R, d, bank = np.full(n, 1e9), np.ones(n), np.zeros(n)
     bank = np.zeros(n) if bank is None else np.broadcast_to(bank, (n,))
@@ -171,7 +181,7 @@ def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None):
     a_f = R_f[:, :, 1]
     # place the rear wheel so that its contact is at the origin: P = c + rho u - t n
     n_r = _cone_normals(np.zeros((n, 3)), turn_centre, bank)
-    rc0 = torus_contact(np.zeros((n, 3)), a_r, vd.rho_r, vd.t_r, n_r)
+    rc0 = torus_contact(np.zeros((n, 3)), a_r, vd.rho_r, t_r, n_r)
     c_rw = -rc0.point
     origin = c_rw - _mv(R_r, np.broadcast_to(vd.wc_r, (n, 3)))
 
@@ -180,8 +190,8 @@ def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None):
         return origin + _mv(R_r, local)
 
     c_fw = front_point(vd.wc_f)
-    rear_contact = torus_contact(c_rw, a_r, vd.rho_r, vd.t_r, n_r)
-    front_contact, n_f = _contact(c_fw, a_f, vd.rho_f, vd.t_f, turn_centre, bank)
+    rear_contact = torus_contact(c_rw, a_r, vd.rho_r, t_r, n_r)
+    front_contact, n_f = _contact(c_fw, a_f, vd.rho_f, t_f, turn_centre, bank)
     front_gap = front_contact.point[:, 2] - _cone_height(front_contact.point, turn_centre, R, bank)
     return dict(
         R_r=R_r, R_f=R_f, a_r=a_r, a_f=a_f, c_rw=c_rw, c_fw=c_fw, n_r=n_r, n_f=n_f,
@@ -216,7 +226,7 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
     """
     psi, phi, delta, mu = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
     nf, nr, sr, sf, tau = x[:, 4], x[:, 5], x[:, 6], x[:, 7], x[:, 8]
-    k = kinematics(vd, psi, phi, delta, mu, R, d, bank)
+    k = kinematics(vd, psi, phi, delta, mu, R, d, bank, loads=(nf, nr))
     n = x.shape[0]
     omega = d * V / R
     w = omega[:, None] * EZ
@@ -485,6 +495,7 @@ class SteadyResult:
     max_feasible_speed: float | None = None
     warnings: tuple = ()
     bank: float = 0.0
+    tyre_stiffness: float | None = None
     bodies: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -618,7 +629,8 @@ def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, war
         com_radius=com_radius, com_speed=abs(omega) * com_radius,
         steering_ratio=xi, steering_class=cls, converged=bool(conv[i]),
         residual=float(res_norm[i]), iterations=int(iters[i]), feasible=bool(feasible),
-        limit=limit, warnings=tuple(warn), bank=float(bank), bodies=bodies,
+        limit=limit, warnings=tuple(warn), bank=float(bank),
+        tyre_stiffness=vd.tyre_stiffness, bodies=bodies,
     )
 
 
@@ -629,13 +641,14 @@ def _direction(turn: str) -> float:
     return 1.0 if t == "left" else -1.0
 
 
-def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None, bank=0.0):
+def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None, bank=0.0,
+                tyre_stiffness=None):
     """Solve many turns at once: arrays of radius [m] and speed [m/s] (or into-turn roll [rad]).
 
     Returns ``(x_full (n, 10) with the speed last, residual norms, iterations, converged,
     details)`` in internal signs: the fast path for maps. See :func:`solve_turn` for one turn.
     """
-    vd = vd or VehicleData.from_bike(bike)
+    vd = vd or VehicleData.from_bike(bike, tyre_stiffness)
     R = np.atleast_1d(np.asarray(radius, dtype=float))
     d = np.full(R.shape, _direction(turn))
     if speed is not None:
@@ -660,7 +673,8 @@ def _check_inputs(radius, speed, roll):
 
 
 def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: float | None = None,
-               turn: str = "left", find_limit: bool = True, bank: float = 0.0) -> SteadyResult:
+               turn: str = "left", find_limit: bool = True, bank: float = 0.0,
+               tyre_stiffness: float | None = None) -> SteadyResult:
     """Solve one steady turn.
 
     Parameters
@@ -680,6 +694,8 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
     bank : float
         Road inclination [rad], positive toward the turn centre: the road is a cone about the
         turn axis; roll and pitch stay relative to the vertical, cambers to the road normal.
+    tyre_stiffness : float, optional
+        Radial tyre stiffness [N/m] (the simulation's spring); None for rigid tyres.
 
     Returns
     -------
@@ -690,7 +706,8 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
     _check_inputs(radius, speed, roll)
     if not (math.isfinite(bank) and abs(bank) < math.radians(60)):
         raise ValueError(f"bank must be between -60 and 60 degrees, got {math.degrees(bank):g}")
-    b, det, R, d, vd = solve_batch(bike, radius, speed=speed, roll=roll, turn=turn, bank=bank)
+    b, det, R, d, vd = solve_batch(bike, radius, speed=speed, roll=roll, turn=turn, bank=bank,
+                                   tyre_stiffness=tyre_stiffness)
     out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0, bank=bank)
     if not out.ok:
         limit = out.limit

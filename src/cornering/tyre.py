@@ -627,3 +627,27 @@ def rolling_resistance_moment(p: TyreParams, load, rolling_radius):
         m = _NUMPY
         load, rolling_radius = _arrays(load, rolling_radius)
     return p.rolling_resistance * m.maximum(load * 1.0, 0.0) * rolling_radius
+
+
+# --------------------------------------------------------------------------------------------------
+# Float-only entry points for per-step loops: the same formulas, without type dispatch.
+# --------------------------------------------------------------------------------------------------
+
+
+def tyre_forces_float(p: TyreParams, slip: float, camber: float, load: float,
+                      kappa: float) -> tuple:
+    """Everything a simulation step needs from one tyre, for Python floats only.
+
+    Same formulas as :func:`longitudinal_force`, :func:`lateral_force` (with that F_x in the
+    friction ellipse) and :func:`normal_moment`, skipping the per-call type dispatch (about a
+    third of the cost of a call on floats).
+
+    Returns
+    -------
+    tuple
+        ``(F_x [N], F_y [N], M_z [N·m] about the road normal)``.
+    """
+    fx = _longitudinal_impl(p, kappa, load, _FLOAT)
+    fy = _lateral_force_impl(p, slip, camber, load, fx, _FLOAT)
+    mz = -_trail_impl(p, slip, _FLOAT) * fy + _twisting_impl(p, camber, load, _FLOAT)
+    return fx, fy, mz

@@ -6,6 +6,10 @@ solver's). pybullet's integrator leaves a bias first-order in dt (simulation-fin
 the best estimate of the continuous-time settled state is the Richardson extrapolation
 ``2·X(dt/2) − X(dt)``; that estimate is what is compared with the solver. Both raw states are kept
 in the CSV and the report beside it.
+
+The solver is given the simulation's radial tyre stiffness (its crowns compress by N/k, as the
+simulation's spring does: simulation-findings.md §4), so both sides model the same tyre; the
+rigid-tyre solution is kept in the CSV as ``solver_rigid_*`` to show the size of that effect.
 """
 
 from __future__ import annotations
@@ -26,7 +30,8 @@ class Outcome:
 
     scenario: Scenario
     bike: object = None
-    analytic: object = None
+    analytic: object = None     # solver with the simulation's radial tyre stiffness
+    rigid: object = None        # solver with rigid tyres, for the record
     run: object = None          # at dt
     run_half: object = None     # at dt/2
     state: dict = field(default_factory=dict)   # best estimate (SI)
@@ -77,9 +82,12 @@ def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Ou
     try:
         bike = api.prepare(sc.bike, sc.turn, sc.posture, list(sc.hub_motors))
         out.bike = bike
+        from .simulation import TYRE_STIFFNESS
         analytic = api.solve(bike, sc.radius, speed=sc.speed, roll=sc.roll, turn=sc.turn,
-                             bank_deg=math.degrees(sc.bank))
+                             bank_deg=math.degrees(sc.bank), tyre_stiffness=TYRE_STIFFNESS)
         out.analytic = analytic
+        out.rigid = api.solve(bike, sc.radius, speed=analytic.speed, turn=sc.turn,
+                              bank_deg=math.degrees(sc.bank))
         if not analytic.ok:
             out.error = f"solver: {analytic.message()}"
             return out
@@ -127,6 +135,9 @@ def outcome_row(o: Outcome) -> dict:
             row[f"pass_{name}"] = c.passed
     row["sim_radius_m"] = o.state.get("radius")
     row["sim_speed_mps"] = o.state.get("speed")
+    for key, name, f, _ in QUANTITIES:
+        v = getattr(o.rigid, key) if o.rigid is not None and o.rigid.ok else None
+        row[f"solver_rigid_{name}"] = None if v is None else v * f
     for tag, r in (("dt", o.run), ("half_dt", o.run_half)):
         st = (r.state or {}) if r is not None else {}
         for key, name, f, _ in QUANTITIES:
@@ -147,6 +158,7 @@ def settled_columns() -> list[str]:
         if key in TOLERANCES:
             cols += [f"error_{name}", f"tolerance_{name}", f"pass_{name}"]
     cols += ["sim_radius_m", "sim_speed_mps"]
+    cols += [f"solver_rigid_{name}" for _, name, *_ in QUANTITIES]
     for tag in ("dt", "half_dt"):
         cols += [f"sim_{tag}_{name}" for _, name, *_ in QUANTITIES]
     cols.append("all_pass")
