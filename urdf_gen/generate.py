@@ -10,7 +10,14 @@ link            joint (type)        joint axis / placement
 ``front_wheel`` ``front_axle``      y, through the front wheel centre (continuous)
 ``rear_wheel``  ``rear_axle``       y, through the rear wheel centre (continuous)
 ``rider``       ``rider_mount``     fixed, at the reference origin (optional)
+``front_rotor`` ``front_rotor_spin`` y, through the front wheel centre, child of ``fork``
+``rear_rotor``  ``rear_rotor_spin`` y, through the rear wheel centre, child of ``rear_frame``
 ==============  ==================  ==========================================================
+
+The rotor links exist only for a geared hub motor (:attr:`cornering.params.Wheel.geared_motor`:
+the rotor turns at ``motor_gear`` times the wheel's rate relative to its carrier). A URDF cannot
+state a gear: the simulation couples the rotor joint to the wheel's axle with a pybullet gear
+constraint. A direct-drive motor is part of the wheel link (:meth:`cornering.params.Wheel.body`).
 
 Every link frame is axis-aligned with the bike's reference frame (upright, zero steer, x forward,
 y left, z up) at zero joint angles, so the reference-frame inertia tensors of
@@ -41,10 +48,16 @@ from cornering.params import Bike
 
 __all__ = ["build_urdf", "write_urdf", "LINK_NAMES", "JOINT_NAMES", "STEER_LIMIT_RAD"]
 
-#: Link names, in URDF order (the rider only with ``separate_rider``).
-LINK_NAMES = ("rear_frame", "fork", "front_wheel", "rear_wheel", "rider")
+#: Link names, in URDF order (the rider only with ``separate_rider``, a rotor only for a geared
+#: hub motor in that wheel).
+LINK_NAMES = ("rear_frame", "fork", "front_wheel", "rear_wheel", "rider", "front_rotor",
+              "rear_rotor")
 #: Joint names, parallel to the non-base links of :data:`LINK_NAMES`.
-JOINT_NAMES = ("steer", "front_axle", "rear_axle", "rider_mount")
+JOINT_NAMES = ("steer", "front_axle", "rear_axle", "rider_mount", "front_rotor_spin",
+               "rear_rotor_spin")
+#: Rotor link and joint of a geared hub motor, and the axle joint it is geared to, per wheel.
+ROTORS = {"front": ("front_rotor", "front_rotor_spin", "front_axle"),
+          "rear": ("rear_rotor", "rear_rotor_spin", "rear_axle")}
 
 #: Steering lock written into the URDF [rad]: pybullet enforces a revolute joint's limits (a stop
 #: at ±45°, measured); a steady turn never comes near it.
@@ -192,6 +205,12 @@ def _wheel_visuals(bike: Bike, side: str) -> str:
                       rpy=_CYLINDER_ALONG_Y))
 
 
+def _rotor_visuals(bike: Bike, side: str) -> str:
+    w = bike.front_wheel if side == "front" else bike.rear_wheel
+    return _visual(_cylinder(0.8 * HUB_RADIUS_FACTOR * w.radius, 0.6 * HUB_WIDTH_M), "frame",
+                   rpy=_CYLINDER_ALONG_Y)
+
+
 def _head_height(bike: Bike) -> float:
     return HEAD_HEIGHT_FACTOR * bike.front_wheel.radius
 
@@ -300,6 +319,11 @@ def build_urdf(bike: Bike, separate_rider: bool = False,
     parts.append(_link("rear_wheel", links["rear_wheel"], rc, _wheel_visuals(bike, "rear")))
     if separate_rider:
         parts.append(_link("rider", links["rider"], origin, _rider_visuals(bike)))
+    rotors = [(side, c) for side, c in (("front", fc), ("rear", rc))
+              if ROTORS[side][0] in links]
+    for side, centre in rotors:
+        parts.append(_link(ROTORS[side][0], links[ROTORS[side][0]], centre,
+                           _rotor_visuals(bike, side)))
     if steer_limit is None:
         limit, note = (1.0, -1.0), "lower > upper: no steering lock (pybullet adds no limit)"
     else:
@@ -314,6 +338,13 @@ def build_urdf(bike: Bike, separate_rider: bool = False,
                         axis=(0.0, 1.0, 0.0)))
     if separate_rider:
         parts.append(_joint("rider_mount", "fixed", "rear_frame", "rider", origin))
+    for side, centre in rotors:
+        link, joint, axle = ROTORS[side]
+        parent, at = ("fork", fc - axis_point) if side == "front" else ("rear_frame", rc)
+        gear = (bike.front_wheel if side == "front" else bike.rear_wheel).motor_gear
+        parts.append(_joint(joint, "continuous", parent, link, at, axis=(0.0, 1.0, 0.0),
+                            comment=f"geared hub-motor rotor: {gear:g} x the {axle} rate "
+                                    "(gear constraint added by the simulation)"))
     parts.append("</robot>\n")
     return "".join(parts)
 

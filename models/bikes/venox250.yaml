@@ -53,5 +53,5 @@ rider:                            # the rider body inside the rear assembly (see
 corrections:
   # Smallest documented correction that makes every link physical: the least inertia added along
   # the link's principal axes (minimum trace; each principal moment at least 2 % of the printed
-  # assembly's largest, triangle inequality with a 1 % margin). Axes that are fine get nothing.
+  # assembly's largest, triangle inequality with a 0.2 % margin). Axes that are fine get nothing.
   policy: principal

@@ -11,8 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: Triangle-inequality slack required of every link, as a fraction of its largest principal moment.
-TRIANGLE_MARGIN = 0.01
+#: Triangle-inequality slack required of every link, as a fraction of its largest principal moment
+#: (0.2 %: enough to survive rounding in pybullet's own check; the Whipple benchmark wheels have 0.5 %).
+TRIANGLE_MARGIN = 0.002
 
 
 def _frozen(a) -> np.ndarray:
@@ -106,7 +107,7 @@ def inertia_problem(inertia) -> str | None:
     if m[0] + m[1] - m[2] < TRIANGLE_MARGIN * m[2]:
         return (f"breaks the triangle inequality (principal moments {_fmt(m)} kg m^2: "
                 f"{m[0]:.4g} + {m[1]:.4g} < {m[2]:.4g}" +
-                (" within the 1 % margin)" if m[0] + m[1] >= m[2] else ")"))
+                (" within the 0.2 % margin)" if m[0] + m[1] >= m[2] else ")"))
     return None
 
 

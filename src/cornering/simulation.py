@@ -56,11 +56,13 @@ from typing import Callable, Protocol
 import numpy as np
 from scipy.optimize import brentq
 
+from . import surface as surfaces
 from . import tyre as tyre_law
 from .contact import torus_contact_scalar
 from .controller import ControllerGains, RiderController, default_gains
 from .params import Bike
 from .settle import WATCHED, SettleThresholds, check_failure, check_settled, window_stats
+from .surface import contact_on_surface
 
 __all__ = ["SimConfig", "SimResult", "FlatSurface", "Surface", "simulate_turn",
            "render_snapshot", "free_flight", "MAX_DT", "STATE_KEYS"]
@@ -168,7 +170,14 @@ class SimConfig:
     gains : ControllerGains or None
         Controller gains; None gives :func:`cornering.controller.default_gains`.
     surface : Surface
-        The road.
+        The road: :class:`FlatSurface`, :class:`cornering.surface.Flat` or
+        :class:`cornering.surface.Cone` (a banked turn about the turn centre's vertical axis),
+        or any object with scalar ``height(x, y)`` and ``normal(x, y)``.
+    resume : SimResult or None
+        Start from the final state of this earlier run of the same bike and turn (base pose and
+        velocity, every joint's angle and rate, the controller's integrators, filter and roll
+        target, the target circle's centre) instead of the ``init`` pose: a settled run then
+        continues settled, e.g. at another ``dt``. ``init`` is ignored.
     """
 
     dt: float = 5.0e-4
@@ -184,6 +193,7 @@ class SimConfig:
     thresholds: SettleThresholds = field(default_factory=SettleThresholds)
     gains: ControllerGains | None = None
     surface: Surface = field(default_factory=FlatSurface)
+    resume: "SimResult | None" = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         if not (math.isfinite(self.dt) and self.dt > 0.0):
@@ -202,6 +212,8 @@ class SimConfig:
             raise ValueError(f"init must be one of {', '.join(INIT_MODES)}, got {self.init!r}")
         if not (self.tyre_stiffness > 0.0 and self.tyre_damping >= 0.0):
             raise ValueError("tyre_stiffness must be positive and tyre_damping non-negative")
+        if self.resume is not None and getattr(self.resume, "final_state", None) is None:
+            raise ValueError("resume must be a SimResult of simulate_turn (with a final_state)")
 
 
 @dataclass(frozen=True)
@@ -239,6 +251,12 @@ class SimResult:
         (``realtime_factor``; ``realtime_factor_overall`` includes loading and setup), initial
         and final energies, the gains, and the pose at the end (``pose``: base position,
         orientation, joint angles) for rendering.
+    final_state : dict
+        Everything :attr:`SimConfig.resume` needs to continue the run: bike, turn, radius,
+        speed; the base's centre-of-mass pose and velocity as pybullet holds them; every joint's
+        (angle, rate) by name; the controller's internal state
+        (:meth:`cornering.controller.RiderController.state`) before its last update; the
+        target circle's centre.
     """
 
     bike: str
@@ -256,6 +274,7 @@ class SimResult:
     history: dict = field(repr=False)
     diagnostics: dict = field(default_factory=dict, repr=False)
     config: SimConfig | None = field(default=None, repr=False)
+    final_state: dict | None = field(default=None, repr=False)
 
 
 # --------------------------------------------------------------------------------------------
@@ -327,30 +346,39 @@ class _Pose:
 
 
 def _contact_of(centre, axis, wheel, surface: Surface):
-    n = surface.normal(centre[0], centre[1])
-    return torus_contact_scalar(tuple(centre), tuple(axis), wheel.torus_radius,
-                                wheel.crown_radius, n)
+    """Torus contact of ``wheel`` on ``surface``, the normal re-evaluated at the contact.
+
+    Returns ``(point, forward, lateral, camber, rolling_radius, normal, penetration)``
+    (:func:`cornering.surface.contact_on_surface`).
+    """
+    return contact_on_surface(surface, tuple(float(x) for x in centre),
+                              tuple(float(x) for x in axis), wheel.torus_radius,
+                              wheel.crown_radius)
 
 
 def _pose_for(bike: Bike, psi: float, phi: float, delta: float, mu: float, surface: Surface,
               sink: float) -> tuple[_Pose, float]:
     """Place the bike with its rear contact at the origin, sunk ``sink`` [m] into the surface.
 
-    Angles are left-positive (internal). Returns the pose and the front contact's height error
-    (its height minus the surface height minus the sink) [m].
+    Angles are left-positive (internal), roll and pitch from the vertical (as in the solver,
+    also on a banked road). The rear contact is at the origin with the surface normal there;
+    the sink is along the normal. Returns the pose and the front contact's error (``sink``
+    minus its penetration along the normal) [m].
     """
     R_r = _rot_z(psi) @ _rot_x(-phi) @ _rot_y(mu)
     R_s = _rot_axis(np.asarray(bike.steer_axis, dtype=float), delta)
     a_r = R_r[:, 1]
-    P0, *_ = _contact_of(np.zeros(3), a_r, bike.rear_wheel, surface)
-    c_rw = -np.asarray(P0) + np.array([0.0, 0.0, surface.height(0.0, 0.0) - sink])
-    origin = c_rw - R_r @ np.asarray(bike.rear_wheel.centre, dtype=float)
+    n0 = np.asarray(surface.normal(0.0, 0.0), dtype=float)
+    rw = bike.rear_wheel
+    P0 = torus_contact_scalar((0.0, 0.0, 0.0), tuple(float(x) for x in a_r), rw.torus_radius,
+                              rw.crown_radius, tuple(n0))[0]
+    c_rw = -np.asarray(P0) + np.array([0.0, 0.0, surface.height(0.0, 0.0)]) - sink * n0
+    origin = c_rw - R_r @ np.asarray(rw.centre, dtype=float)
     Q = np.asarray(bike.steer_axis_point, dtype=float)
     c_fw = origin + R_r @ (Q + R_s @ (np.asarray(bike.front_wheel.centre) - Q))
     a_f = (R_r @ R_s)[:, 1]
-    Pf, *_ = _contact_of(c_fw, a_f, bike.front_wheel, surface)
-    err = Pf[2] - (surface.height(Pf[0], Pf[1]) - sink)
-    return _Pose(origin, R_r, R_s, delta), err
+    pen = _contact_of(c_fw, a_f, bike.front_wheel, surface)[6]
+    return _Pose(origin, R_r, R_s, delta), sink - pen
 
 
 def _solve_pose(bike: Bike, psi: float, phi: float, delta: float, surface: Surface,
