@@ -46,7 +46,7 @@ import numpy as np
 from cornering.massprops import RigidBody, inertia_problem
 from cornering.params import Bike
 
-__all__ = ["build_urdf", "write_urdf", "LINK_NAMES", "JOINT_NAMES", "STEER_LIMIT_RAD"]
+__all__ = ["build_urdf", "write_urdf", "LINK_NAMES", "JOINT_NAMES", "ROTORS", "STEER_LIMIT_RAD"]
 
 #: Link names, in URDF order (the rider only with ``separate_rider``, a rotor only for a geared
 #: hub motor in that wheel).
