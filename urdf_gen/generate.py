@@ -19,6 +19,14 @@ the rotor turns at ``motor_gear`` times the wheel's rate relative to its carrier
 state a gear: the simulation couples the rotor joint to the wheel's axle with a pybullet gear
 constraint. A direct-drive motor is part of the wheel link (:meth:`cornering.params.Wheel.body`).
 
+A rotor is a thin disc, diag(i/2, i, i/2): on the triangle inequality's edge, which pybullet
+rejects. :data:`ROTOR_TRANSVERSE_TRANSFER` · i of transverse inertia (about x and z) is moved
+from the carrier link to the rotor link. That is exact: the rotor is axisymmetric about its
+joint axis, so its tensor in the carrier's axes does not change with the rotor angle, and its
+angular velocity differs from the carrier's only along that axis; the transferred part moves
+with the carrier either way. The assemblies (:attr:`cornering.params.Bike.front`, ``rear``) are
+unchanged; the two links differ from :meth:`cornering.params.Bike.links` by ± the transfer.
+
 Every link frame is axis-aligned with the bike's reference frame (upright, zero steer, x forward,
 y left, z up) at zero joint angles, so the reference-frame inertia tensors of
 :meth:`cornering.params.Bike.links` are written unchanged, off-diagonal elements included, at an
@@ -46,7 +54,8 @@ import numpy as np
 from cornering.massprops import RigidBody, inertia_problem
 from cornering.params import Bike
 
-__all__ = ["build_urdf", "write_urdf", "LINK_NAMES", "JOINT_NAMES", "ROTORS", "STEER_LIMIT_RAD"]
+__all__ = ["build_urdf", "write_urdf", "LINK_NAMES", "JOINT_NAMES", "ROTORS", "STEER_LIMIT_RAD",
+           "urdf_links", "ROTOR_TRANSVERSE_TRANSFER"]
 
 #: Link names, in URDF order (the rider only with ``separate_rider``, a rotor only for a geared
 #: hub motor in that wheel).
@@ -55,6 +64,9 @@ LINK_NAMES = ("rear_frame", "fork", "front_wheel", "rear_wheel", "rider", "front
 #: Joint names, parallel to the non-base links of :data:`LINK_NAMES`.
 JOINT_NAMES = ("steer", "front_axle", "rear_axle", "rider_mount", "front_rotor_spin",
                "rear_rotor_spin")
+#: Transverse inertia moved from a rotor's carrier to the rotor, as a fraction of the rotor's
+#: spin inertia (see the module docstring).
+ROTOR_TRANSVERSE_TRANSFER = 0.01
 #: Rotor link and joint of a geared hub motor, and the axle joint it is geared to, per wheel.
 ROTORS = {"front": ("front_rotor", "front_rotor_spin", "front_axle"),
           "rear": ("rear_rotor", "rear_rotor_spin", "rear_axle")}
@@ -205,6 +217,24 @@ def _wheel_visuals(bike: Bike, side: str) -> str:
                       rpy=_CYLINDER_ALONG_Y))
 
 
+def urdf_links(bike: Bike, separate_rider: bool = False) -> dict:
+    """The links as written into the URDF: :meth:`cornering.params.Bike.links`, with the
+    transverse-inertia transfer of :data:`ROTOR_TRANSVERSE_TRANSFER` onto each geared rotor."""
+    links = dict(bike.links(separate_rider=separate_rider))
+    for side in ("front", "rear"):
+        name = ROTORS[side][0]
+        if name not in links:
+            continue
+        rotor = links[name]
+        carrier = "fork" if side == "front" else "rear_frame"
+        delta = ROTOR_TRANSVERSE_TRANSFER * float(rotor.inertia[1, 1])
+        add = np.diag([delta, 0.0, delta])
+        links[name] = RigidBody(rotor.name, rotor.mass, rotor.com, rotor.inertia + add)
+        c = links[carrier]
+        links[carrier] = RigidBody(c.name, c.mass, c.com, c.inertia - add)
+    return links
+
+
 def _rotor_visuals(bike: Bike, side: str) -> str:
     w = bike.front_wheel if side == "front" else bike.rear_wheel
     return _visual(_cylinder(0.8 * HUB_RADIUS_FACTOR * w.radius, 0.6 * HUB_WIDTH_M), "frame",
@@ -299,7 +329,7 @@ def build_urdf(bike: Bike, separate_rider: bool = False,
         raise ValueError(f"bike {bike.name!r} has no separate rider body (its model file names "
                          "no rider, or the rider is merged into the rear assembly); "
                          "build it without separate_rider")
-    links = bike.links(separate_rider=separate_rider)
+    links = urdf_links(bike, separate_rider)
     origin = np.zeros(3)
     axis_point = np.asarray(bike.steer_axis_point, dtype=float)
     fc = np.asarray(bike.front_wheel.centre, dtype=float)

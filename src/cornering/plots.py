@@ -76,12 +76,15 @@ def map_figures(m, outdir) -> list:
         if name == "roll_angle":
             levels = np.arange(0, max(5.0, np.nanmax(z)) + 5, 5.0)
         elif name == "steer_angle":
-            levels = np.unique(np.concatenate([[-1, -0.5, -0.2, 0], np.geomspace(0.2, max(
-                1.0, np.nanmax(z)), 12)]))
-            levels = levels[levels >= min(np.nanmin(z), -0.2)]
+            nice = np.array([-5, -2, -1, -0.5, -0.2, 0, 0.2, 0.5, 1, 2, 3, 5, 8, 12, 20, 30, 45])
+            lo = nice[nice <= np.nanmin(z)].max(initial=nice[0])
+            hi = nice[nice >= np.nanmax(z)].min(initial=nice[-1])
+            levels = nice[(nice >= lo) & (nice <= hi)]
         else:
             levels = _nice_levels(z, 17, symmetric=sym)
         _contour(ax, m, z, levels, cmap, label, fmt, zero_line=True)
+        if np.nanmin(z) < 0 < np.nanmax(z):
+            ax.plot([], [], color="crimson", lw=2.0, label="zero")
         _limit_line(ax, m, label="grip limit")
         ax.legend(loc="upper left", fontsize=8)
         _map_axes(ax, m, f"{m.bike}: {title}")
@@ -89,19 +92,26 @@ def map_figures(m, outdir) -> list:
         atomic_save_figure(fig, p, bbox_inches="tight")
         plt.close(fig)
         paths.append(p)
-    # steering ratio: classes are what matter, so use class-aligned levels
+    # Steering ratio: xi = R_O/R_C jumps from +inf to -inf where the steer crosses zero, so the
+    # colour field is its inverse R_C/R_O (continuous there), labelled in xi.
     fig, ax = plt.subplots(figsize=(8, 5.5), dpi=120)
-    xi = m.steering_ratio
-    levels = np.array([-10, -5, -2, -1, -0.5, 0, 0.5, 0.8, 0.9, 1.0, 1.1, 1.2, 1.5, 2, 3, 5, 10])
+    with np.errstate(divide="ignore"):
+        inv = 1.0 / m.steering_ratio
+    xi_levels = [-1.0, -2.0, -5.0, np.inf, 5.0, 3.0, 2.0, 1.5, 1.25, 1.1, 1.0, 0.9, 0.8, 0.5]
+    levels = np.array([0.0 if np.isinf(v) else 1.0 / v for v in xi_levels])
     X, Y = np.meshgrid(m.radius, m.speed * KMH)
-    cf = ax.contourf(X, Y, np.clip(xi, -10, 10), levels=levels, cmap="coolwarm")
-    cs = ax.contour(X, Y, np.clip(xi, -10, 10), levels=levels, colors="k", linewidths=0.4)
-    ax.clabel(cs, fmt="%.1f", fontsize=7)
-    ax.contour(X, Y, xi, levels=[1.0], colors="k", linewidths=2.0)
+    inv_c = np.clip(inv, levels[0], levels[-1])
+    cf = ax.contourf(X, Y, inv_c, levels=levels, cmap="coolwarm_r")
+    cs = ax.contour(X, Y, inv, levels=levels, colors="k", linewidths=0.4)
+    labels = {lv: ("∞" if np.isinf(xv) else f"{xv:g}") for lv, xv in zip(levels, xi_levels)}
+    ax.clabel(cs, fmt=lambda v: labels.get(v, ""), fontsize=7)
+    if np.nanmin(inv) < 1.0 < np.nanmax(inv):
+        ax.contour(X, Y, inv, levels=[1.0], colors="k", linewidths=2.0)
     _steer_zero(ax, m, X, Y)
     _limit_line(ax, m)
-    cb = fig.colorbar(cf, ax=ax)
-    cb.set_label("Steering ratio ξ = R_O / R_C (clipped to ±10)")
+    cb = fig.colorbar(cf, ax=ax, ticks=levels)
+    cb.ax.set_yticklabels([labels[v] for v in levels])
+    cb.set_label("Steering ratio ξ = R_O / R_C  (ξ > 1 oversteer, ∞ critical, < 0 counter-steer)")
     _map_axes(ax, m, f"{m.bike}: Contour plot of the steering ratio in steady-state cornering")
     p = outdir / "steering_ratio.png"
     atomic_save_figure(fig, p, bbox_inches="tight")
@@ -142,9 +152,10 @@ def combined_figure(m, path):
                    linestyles="--")
         lines.append(plt.Line2D([], [], color="darkgreen", lw=2.2, ls="--",
                                 label="zero steer (ξ infinite)"))
-    if np.nanmin(xi) < 1 < np.nanmax(xi):
-        ax.contour(X, Y, np.where(xi > 0, xi, np.nan), levels=[1.0], colors="navy",
-                   linewidths=1.6, linestyles=":")
+    with np.errstate(divide="ignore"):
+        inv = 1.0 / xi
+    if np.nanmin(inv) < 1 < np.nanmax(inv):
+        ax.contour(X, Y, inv, levels=[1.0], colors="navy", linewidths=1.6, linestyles=":")
         lines.append(plt.Line2D([], [], color="navy", lw=1.6, ls=":", label="neutral (ξ = 1)"))
     _limit_line(ax, m)
     lines.append(plt.Line2D([], [], color="k", lw=2.2, label="grip limit"))
