@@ -389,10 +389,32 @@ COMMANDS = dict(bikes=cmd_bikes, show=cmd_show, solve=cmd_solve, map=cmd_map, ur
                 simulate=cmd_simulate)
 
 
+def _stdout_to_stderr_from_now() -> None:
+    """Send anything printed after our output to stderr.
+
+    pybullet's C library prints a "build time" banner from its stdio buffer when the process
+    exits; on stdout it would spoil ``--json`` and CSV-to-stdout use.
+    """
+    import os
+    try:
+        sys.stdout.flush()
+        if "pybullet" in sys.modules and sys.stdout.fileno() == 1:
+            os.dup2(2, 1)
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
 def main(argv=None) -> int:
     """Entry point of ``cornering``."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    try:
+        return _run_command(args)
+    finally:
+        _stdout_to_stderr_from_now()
+
+
+def _run_command(args) -> int:
     try:
         return COMMANDS[args.command](args)
     except (CliError, ModelError) as exc:

@@ -259,6 +259,21 @@ class RiderController:
         self.steer_command = gains.steer_ff
         self.radial_rate = 0.0       # low-passed radial velocity [m/s]
 
+    #: Internal state saved by :meth:`state` and set by :meth:`restore`.
+    STATE = ("path_integral", "roll_integral", "speed_integral", "roll_target", "steer_command",
+             "radial_rate")
+
+    def state(self) -> dict:
+        """The internal state (integrators, filter, roll target, last command) as a dict."""
+        return {"path_integral": self.path_integral, "roll_integral": self.roll_integral,
+                "speed_integral": self.speed_integral, "roll_target": self.roll_target,
+                "steer_command": self.steer_command, "radial_rate": self.radial_rate}
+
+    def restore(self, state: dict) -> None:
+        """Continue from :meth:`state` (of this or another controller of the same turn)."""
+        for k in self.STATE:
+            setattr(self, k, float(state[k]))
+
     def update(self, roll: float, roll_rate: float, steer: float, steer_rate: float,
                radius: float, radial_velocity: float, speed: float,
                dt: float) -> tuple[float, float]:

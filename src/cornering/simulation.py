@@ -64,6 +64,8 @@ from .params import Bike
 from .settle import WATCHED, SettleThresholds, check_failure, check_settled, window_stats
 from .surface import contact_on_surface
 
+from urdf_gen.generate import ROTORS, urdf_links
+
 __all__ = ["SimConfig", "SimResult", "FlatSurface", "Surface", "simulate_turn",
            "render_snapshot", "free_flight", "MAX_DT", "STATE_KEYS"]
 
@@ -73,6 +75,8 @@ MAX_DT = 5.0e-4
 #: Default radial tyre stiffness [N/m] and damping [N·s/m] (simulation-findings.md, section 4).
 TYRE_STIFFNESS = 2.0e6
 TYRE_DAMPING = 1.2e4
+#: Largest torque a hub-motor gear constraint transmits [N·m] (never reached: a limit only).
+GEAR_MAX_FORCE = 1.0e5
 #: Floor of the speed in the longitudinal slip's denominator [m/s].
 KAPPA_SPEED_FLOOR = 1.0
 #: Spin rate below which the rolling-resistance moment fades linearly to zero [rad/s].
@@ -481,13 +485,38 @@ class _Engine:
             c.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0,
                              jointDamping=0.0)
         c.changeDynamics(self.body, -1, maxJointVelocity=MAX_JOINT_VELOCITY)
-        self._check_masses(bike.links(separate_rider=separate_rider))
+        self._check_masses(urdf_links(bike, separate_rider))
         info = c.getDynamicsInfo(self.body, -1)
         self.base_inertial = (tuple(info[3]), tuple(info[4]))
         self.base_inertial_inv = c.invertTransform(*self.base_inertial)
         self.masses = {name: c.getDynamicsInfo(self.body, j)[0] for name, j in self.link.items()}
+        self.gears = {}
+        for side in ("front", "rear"):
+            rotor_link, rotor_joint, axle = ROTORS[side]
+            if rotor_joint in self.joint:
+                wheel = bike.front_wheel if side == "front" else bike.rear_wheel
+                self.gears[rotor_joint] = (axle, wheel.motor_gear)
+                self._gear(rotor_joint, axle, wheel.motor_gear)
         self.local_inertia = {name: tuple(c.getDynamicsInfo(self.body, j)[2])
                               for name, j in self.link.items()}
+
+    def _gear(self, rotor_joint: str, axle: str, gear: float) -> None:
+        """Couple a hub-motor rotor's joint to its wheel's axle: rotor rate = gear × axle rate.
+
+        pybullet's JOINT_GEAR constraint (btMultiBodyGearConstraint) holds
+        ``q̇_parent + ratio·q̇_child = 0`` on the two joints' rates; with the rotor as parent
+        the ratio is −gear (measured: ratio +5 turned the rotor backwards at 5× the wheel,
+        ratio −5 forwards, and a torque on the axle spun the pair up as the reflected inertia
+        I_w + gear²·I_rotor says). No position error feedback (erp 0): only the rates are
+        geared. The generalised forces act on both joints, so the reaction goes to the
+        carrier, as in a gearbox fixed to the fork or frame.
+        """
+        pb, c = self.pb, self.client
+        rotor, wheel = self.link[ROTORS["front" if rotor_joint.startswith("front") else
+                                        "rear"][0]], self.joint[axle]
+        cid = c.createConstraint(self.body, rotor, self.body, wheel, pb.JOINT_GEAR,
+                                 (0.0, 1.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        c.changeConstraint(cid, gearRatio=-float(gear), maxForce=GEAR_MAX_FORCE, erp=0.0)
 
     def _check_masses(self, links: dict) -> None:
         for name, body in links.items():
@@ -507,8 +536,40 @@ class _Engine:
         pos, orn = c.multiplyTransforms(tuple(pose.origin), q, *self.base_inertial)
         c.resetBasePositionAndOrientation(self.body, pos, orn)
         c.resetJointState(self.body, self.joint["steer"], pose.steer, 0.0)
-        for name in ("front_axle", "rear_axle"):
-            c.resetJointState(self.body, self.joint[name], 0.0, 0.0)
+        for name in self.joint:
+            if name != "steer":
+                c.resetJointState(self.body, self.joint[name], 0.0, 0.0)
+
+    def capture(self) -> dict:
+        """The mechanical state: URDF base frame pose, base CoM velocity, joints by name."""
+        c, body = self.client, self.body
+        pos, orn = c.getBasePositionAndOrientation(body)
+        lin, ang = c.getBaseVelocity(body)
+        frame_pos, frame_orn = c.multiplyTransforms(pos, orn, *self.base_inertial_inv)
+        return dict(base_frame_position=tuple(frame_pos), base_frame_orientation=tuple(frame_orn),
+                    base_com_position=tuple(pos), base_linear_velocity=tuple(lin),
+                    base_angular_velocity=tuple(ang),
+                    joints={n: tuple(c.getJointState(body, j)[:2]) for n, j in self.joint.items()})
+
+    def restore(self, state: dict) -> None:
+        """Set the state of :meth:`capture` (also across a change of the base link's CoM, e.g.
+        with or without a separate rider: the CoM velocity is moved to the new CoM)."""
+        c, body = self.client, self.body
+        if set(state["joints"]) != set(self.joint):
+            raise ValueError(f"resume: the earlier run's joints {sorted(state['joints'])} are "
+                             f"not this model's {sorted(self.joint)}")
+        pos, orn = c.multiplyTransforms(state["base_frame_position"],
+                                        state["base_frame_orientation"], *self.base_inertial)
+        old = state["base_com_position"]
+        w = state["base_angular_velocity"]
+        r = (pos[0] - old[0], pos[1] - old[1], pos[2] - old[2])
+        v = state["base_linear_velocity"]
+        lin = (v[0] + w[1] * r[2] - w[2] * r[1], v[1] + w[2] * r[0] - w[0] * r[2],
+               v[2] + w[0] * r[1] - w[1] * r[0])
+        c.resetBasePositionAndOrientation(body, pos, orn)
+        c.resetBaseVelocity(body, lin, w)
+        for name, (q, qd) in state["joints"].items():
+            c.resetJointState(body, self.joint[name], q, qd)
 
     def base_frame(self):
         """URDF base frame (position, quaternion) in the world."""
@@ -586,7 +647,12 @@ def steer_axis_inertia(bike: Bike) -> float:
 
 def _wheel_constants(wheel, config: SimConfig):
     return (wheel.torus_radius, wheel.crown_radius, config.tyre_stiffness, config.tyre_damping,
-            wheel.tyre)
+            wheel.tyre, wheel.tyre.rolling_resistance)
+
+
+def _is_flat(surface) -> bool:
+    """A horizontal plane (the step loop then needs no per-point surface queries)."""
+    return surface.__class__ is FlatSurface or surface.__class__ is surfaces.Flat
 
 
 def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
@@ -599,9 +665,10 @@ def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
     bike : Bike
         The model.
     radius : float
-        Target radius of the rear contact point's path [m].
+        Target radius of the rear contact point's path [m] (horizontal distance from the turn
+        axis, also on a banked road).
     speed : float
-        Target speed of the rear contact point [m/s].
+        Target speed of the rear contact point [m/s] (horizontal).
     turn : {"left", "right"}
         Turn direction.
     config : SimConfig
@@ -618,7 +685,8 @@ def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
     Raises
     ------
     ValueError
-        For invalid inputs (radius, speed, turn, a rider asked for on a rider-less bike).
+        For invalid inputs (radius, speed, turn, a rider asked for on a rider-less bike, a
+        ``resume`` result of another bike or turn).
     """
     if turn not in ("left", "right"):
         raise ValueError(f"turn must be 'left' or 'right', got {turn!r}")
@@ -629,6 +697,15 @@ def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
     if config.separate_rider and bike.rider is None:
         raise ValueError(f"bike {bike.name!r} has no separate rider body")
     radius, speed = float(radius), float(speed)
+    if config.resume is not None:
+        fs = config.resume.final_state
+        same = (fs["bike"] == bike.name and fs["turn"] == turn
+                and abs(fs["radius"] - radius) <= 1e-9 * radius
+                and abs(fs["speed"] - speed) <= 1e-9 * speed)
+        if not same:
+            raise ValueError(f"resume: the earlier run is {fs['bike']}, {fs['turn']} turn, "
+                             f"R = {fs['radius']:g} m, V = {fs['speed']:g} m/s; this one is "
+                             f"{bike.name}, {turn}, R = {radius:g} m, V = {speed:g} m/s")
     d = 1.0 if turn == "left" else -1.0
     wall0 = time.perf_counter()
     engine = _Engine(bike, config.dt, bike.gravity, config.separate_rider, config.gui)
@@ -638,6 +715,28 @@ def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
         engine.close()
 
 
+def _start(bike, radius, speed, d, config, engine):
+    """Put the engine in the initial state; returns the turn centre (x, y, 0) as an array."""
+    c, body = engine.client, engine.body
+    if config.resume is not None:
+        engine.restore(config.resume.final_state)
+        return np.asarray(config.resume.final_state["centre"], dtype=float)
+    pose, omega, centre, velocity_of = _initial_state(bike, radius, speed, d, config)
+    engine.set_pose(pose)
+    base_pos, _ = c.getBasePositionAndOrientation(body)
+    c.resetBaseVelocity(body, tuple(velocity_of(base_pos)), (0.0, 0.0, omega))
+    for side, wheel in (("front", bike.front_wheel), ("rear", bike.rear_wheel)):
+        st = c.getLinkState(body, engine.link[f"{side}_wheel"], computeForwardKinematics=1)
+        P, f, _l, _g, r_roll, _n, _pen = _contact_of(st[4], _quat_y_axis(st[5]), wheel,
+                                                     config.surface)
+        spin = float(np.dot(velocity_of(P), f)) / r_roll
+        c.resetJointState(body, engine.joint[f"{side}_axle"], 0.0, spin)
+        rotor = ROTORS[side][1]
+        if rotor in engine.joint:
+            c.resetJointState(body, engine.joint[rotor], 0.0, wheel.motor_gear * spin)
+    return centre
+
+
 def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     pb = engine.pb
     cid, body = engine.cid, engine.body
@@ -645,30 +744,23 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     j_steer, j_fa, j_ra = (engine.joint[n] for n in ("steer", "front_axle", "rear_axle"))
     surface = config.surface
     dt = config.dt
+    c = engine.client
 
     # ---- initial state ------------------------------------------------------------------
-    pose, omega, centre, velocity_of = _initial_state(bike, radius, speed, d, config)
-    engine.set_pose(pose)
-    c = engine.client
-    base_pos, _ = c.getBasePositionAndOrientation(body)
-    c.resetBaseVelocity(body, tuple(velocity_of(base_pos)), (0.0, 0.0, omega))
-    for name, wheel, link in (("front_axle", bike.front_wheel, fw_link),
-                              ("rear_axle", bike.rear_wheel, rw_link)):
-        st = c.getLinkState(body, link, computeForwardKinematics=1)
-        ctr = st[4]
-        a = _quat_y_axis(st[5])
-        P, f, _l, _g, r_roll = _contact_of(ctr, a, wheel, surface)
-        spin = float(np.dot(velocity_of(P), f)) / r_roll
-        c.resetJointState(body, engine.joint[name], 0.0, spin)
-
+    centre = _start(bike, radius, speed, d, config, engine)
+    rotor_inertia = sum(w.motor_gear ** 2 * w.motor_inertia
+                        for w in (bike.front_wheel, bike.rear_wheel) if w.geared_motor)
     gains = config.gains or default_gains(
         radius=radius, speed=speed, wheelbase=bike.wheelbase, mass=bike.mass,
         rear_radius=bike.rear_wheel.radius,
-        spin_inertia_sum=bike.front_wheel.spin_inertia + bike.rear_wheel.spin_inertia,
+        spin_inertia_sum=(bike.front_wheel.body("w").inertia[1, 1]
+                          + bike.rear_wheel.body("w").inertia[1, 1] + rotor_inertia),
         rolling_resistance=0.5 * (bike.front_wheel.tyre.rolling_resistance
                                   + bike.rear_wheel.tyre.rolling_resistance),
         gravity=bike.gravity, steer_inertia=steer_axis_inertia(bike))
     ctrl = RiderController(radius, speed, gains)
+    if config.resume is not None:
+        ctrl.restore(config.resume.final_state["controller"])
 
     # ---- history buffers ----------------------------------------------------------------
     stride = max(1, int(round(config.record_every / dt)))
@@ -696,13 +788,18 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     motor_ids = [j_steer, j_ra]
     front_k = _wheel_constants(bike.front_wheel, config)
     rear_k = _wheel_constants(bike.rear_wheel, config)
+    if _is_flat(surface):
+        tyres, road = _tyres_flat, float(surface.height(0.0, 0.0))
+    else:
+        tyres, road = _tyres_surface, surface
     cx, cy = float(centre[0]), float(centre[1])
     # From upright the rider first leans in with the path loop off, then takes the circle through
     # the rear contact tangent to its path as the fixed target (see CAPTURE_ROLL_TOLERANCE).
-    capturing = config.init == "upright"
+    capturing = config.init == "upright" and config.resume is None
     capture_time = None if capturing else 0.0
     capture_roll = gains.roll_ff - CAPTURE_ROLL_TOLERANCE
     update = ctrl.update
+    snapshot = ctrl.state
     asin, sqrt = math.asin, math.sqrt
 
     reason, detail, settle_time = "time limit", "", None
@@ -711,20 +808,21 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     steer_torque = drive_torque = 0.0
     t = 0.0
     step = 0
+    ctrl_before = snapshot()
     loop0 = time.perf_counter()
     try:
         for step in range(n_steps + 1):
             ls = get_links(body, wheel_ids, 1, 1, physicsClientId=cid)
             js = get_joints(body, joint_ids, physicsClientId=cid)
             steer, steer_rate = js[0][0], js[0][1]
-            tf = _tyre(ls[0], js[1][1], front_k, surface)
-            tr = _tyre(ls[1], js[2][1], rear_k, surface)
+            tf, tr = tyres(ls[0], js[1][1], front_k, ls[1], js[2][1], rear_k, road)
             apply_force(body, fw_link, tf[0], tf[1], WORLD, physicsClientId=cid)
             apply_torque(body, fw_link, tf[2], WORLD, physicsClientId=cid)
             apply_force(body, rw_link, tr[0], tr[1], WORLD, physicsClientId=cid)
             apply_torque(body, rw_link, tr[2], WORLD, physicsClientId=cid)
 
-            # rear contact: radius, radial velocity, speed; rear frame roll and roll rate
+            # rear contact: radius, radial velocity, speed (horizontal); rear frame roll from
+            # the vertical and its rate
             px, py = tr[1][0] - cx, tr[1][1] - cy
             r = sqrt(px * px + py * py)
             vx, vy = tr[3][0], tr[3][1]
@@ -746,12 +844,15 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
                     radial_v = (px * vx + py * vy) / r
                 else:
                     r, radial_v = radius, 0.0
+            recording = step % stride == 0
+            if recording or step == n_steps:
+                ctrl_before = snapshot()
             steer_torque, drive_torque = update(
                 d * roll_left, d * roll_rate_left, d * steer, d * steer_rate, r, radial_v, v, dt)
             motor(body, motor_ids, TORQUE, forces=[d * steer_torque, drive_torque],
                   physicsClientId=cid)
 
-            if step % stride == 0:
+            if recording:
                 _record(hist, rec, t, engine, tf, tr, d, steer, steer_torque, drive_torque,
                         r, v, roll_left, ctrl, centre, pe0)
                 rec += 1
@@ -781,14 +882,16 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
         detail = f"not settled after {config.duration:g} s: {last_verdict}"
 
     loop_wall = time.perf_counter() - loop0
-    wall = time.perf_counter() - wall0
     hist = {k: v[:rec].copy() for k, v in hist.items()}
     lo = max(0, rec - window_n)
     means, stds = window_stats({k: hist[k] for k in STATE_KEYS}, lo, rec)
     ke1, pe1, _ = _energy(engine)
     base_pos, base_orn = engine.base_frame()
     joints = {n: c.getJointState(body, j)[0] for n, j in engine.joint.items()}
+    final_state = dict(engine.capture(), bike=bike.name, turn=turn, radius=radius, speed=speed,
+                       controller=ctrl_before, centre=(float(cx), float(cy), 0.0), dt=dt)
     steps = step + 1
+    wall = time.perf_counter() - wall0
     diagnostics = dict(
         steps=steps, dt=dt, loop_wall_time=loop_wall,
         steps_per_wall_second=steps / loop_wall if loop_wall > 0 else math.inf,
@@ -796,7 +899,8 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
         realtime_factor_overall=t / wall if wall > 0 else math.inf,
         kinetic_energy_initial=ke0, kinetic_energy_final=ke1,
         potential_energy_initial=pe0, potential_energy_final=pe1,
-        gains=gains, centre=tuple(centre), capture_time=capture_time,
+        gains=gains, centre=(float(cx), float(cy), 0.0), capture_time=capture_time,
+        resumed=config.resume is not None,
         pose=dict(base_position=tuple(base_pos), base_orientation=tuple(base_orn),
                   joints=joints, separate_rider=config.separate_rider, turn=turn),
     )
@@ -804,51 +908,36 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
         bike=bike.name, radius=radius, speed=speed, turn=turn, settled=reason == "settled",
         reason=reason, detail=detail, settle_time=settle_time, sim_time=t, wall_time=wall,
         state={k: means[k] for k in STATE_KEYS}, stds={k: stds[k] for k in STD_KEYS},
-        history=hist, diagnostics=diagnostics, config=config)
+        history=hist, diagnostics=diagnostics, config=config, final_state=final_state)
 
 
-_UP = (0.0, 0.0, 1.0)
-_longitudinal_force = tyre_law.longitudinal_force
-_lateral_force = tyre_law.lateral_force
-_normal_moment = tyre_law.normal_moment
-_rolling_resistance_moment = tyre_law.rolling_resistance_moment
+# --------------------------------------------------------------------------------------------
+# Tyre forces of one step (plain Python; see the module docstring)
+# --------------------------------------------------------------------------------------------
+
+_tyre_forces_public = getattr(tyre_law, "tyre_forces_float", None)
+_LONG, _LAT = tyre_law._longitudinal_impl, tyre_law._lateral_force_impl
+_TRAIL, _TWIST, _FLOATS = tyre_law._trail_impl, tyre_law._twisting_impl, tyre_law._FLOAT
 
 
-def _tyre(ls, spin, k, surface):
-    """Contact force and moment of one wheel (plain Python; see the module docstring).
+def _tyre_forces_private(p, slip, camber, load, kappa):
+    """F_x, F_y (with F_x in the friction ellipse) and M_z of :mod:`cornering.tyre`, floats only
+    (its private float implementations: the public functions' type dispatch costs ~0.3 µs a
+    call). Used when ``cornering.tyre.tyre_forces_float`` is not available."""
+    fx = _LONG(p, kappa, load, _FLOATS)
+    fy = _LAT(p, slip, camber, load, fx, _FLOATS)
+    return fx, fy, -_TRAIL(p, slip, _FLOATS) * fy + _TWIST(p, camber, load, _FLOATS)
 
-    Parameters
-    ----------
-    ls : tuple
-        The wheel's ``getLinkState`` (CoM = wheel centre; [5] the link frame's orientation,
-        [6], [7] linear and angular velocity, world frame).
-    spin : float
-        Axle joint rate ω_s [rad/s] (relative to the carrier, positive rolling forward).
-    k : tuple
-        ``(rho, t, stiffness, damping, tyre params)``.
-    surface : Surface
-        The road.
 
-    Returns
-    -------
-    tuple
-        ``(force, patch point, torque, transport velocity v_P, axis a, forward f, N, F_x, F_y,
-        slip, camber)``; vectors are world-frame 3-tuples; slip, camber and F_y are signed to
-        the wheel's left.
-    """
-    rho, t, kz, cz, p = k
-    c = ls[0]
-    x, y, z, w = ls[5]
-    a = (2.0 * (x * y - z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + x * w))
-    flat = surface.__class__ is FlatSurface          # the plane needs no per-point queries
-    n = _UP if flat else surface.normal(c[0], c[1])
-    P, f, lat, gamma, _r_roll = torus_contact_scalar(c, a, rho, t, n)
+_tyre_forces = _tyre_forces_public or _tyre_forces_private
+
+
+def _tyre_loads(c, a, v, om, spin, P, n, f, lat, gamma, pen, k):
+    """Forces and moments of one wheel from its contact geometry (see :func:`_tyre`)."""
+    rho, t, kz, cz, p, f_rr = k
     nx, ny, nz = n
-    pen = ((surface.z0 if flat else surface.height(P[0], P[1])) - P[2]) * nz
     sx, sy, sz = P[0] + pen * nx, P[1] + pen * ny, P[2] + pen * nz     # patch on the surface
     rx, ry, rz = sx - c[0], sy - c[1], sz - c[2]
-    v = ls[6]
-    om = ls[7]
     ax, ay, az = a
     # carrier angular velocity: the wheel's minus its spin about the axle
     wx, wy, wz = om[0] - spin * ax, om[1] - spin * ay, om[2] - spin * az
@@ -871,18 +960,85 @@ def _tyre(ls, spin, k, surface):
     kappa = -v_slip / (vf if vf > KAPPA_SPEED_FLOOR else
                        (-vf if -vf > KAPPA_SPEED_FLOOR else KAPPA_SPEED_FLOOR))
     slip = math.atan2(-vl, vf)
-    fxl = _longitudinal_force(p, kappa, load)
-    fyl = _lateral_force(p, slip, gamma, load, fxl)
-    mz = _normal_moment(p, slip, gamma, load, fyl)       # aligning −t F_y + twisting M1 γ
+    fxl, fyl, mz = _tyre_forces(p, slip, gamma, load, kappa)   # mz: −t F_y + M1 γ
     r_eff = -axr_f if axr_f < 0.0 else axr_f
-    m_rr = _rolling_resistance_moment(p, load, r_eff)
-    sgn = spin / SPIN_SIGN_RATE if -SPIN_SIGN_RATE < spin < SPIN_SIGN_RATE else \
-        (1.0 if spin > 0.0 else -1.0)
+    m_rr = f_rr * load * r_eff                 # tyre.rolling_resistance_moment, inlined
+    if -SPIN_SIGN_RATE < spin < SPIN_SIGN_RATE:
+        m_rr *= spin / SPIN_SIGN_RATE
+    elif spin < 0.0:
+        m_rr = -m_rr
     force = (load * nx + fxl * fx_ + fyl * lx, load * ny + fxl * fy_ + fyl * ly,
              load * nz + fxl * fz_ + fyl * lz)
-    m_rr *= sgn
     torque = (mz * nx - m_rr * ax, mz * ny - m_rr * ay, mz * nz - m_rr * az)
     return (force, (sx, sy, sz), torque, (vpx, vpy, vpz), a, f, load, fxl, fyl, slip, gamma)
+
+
+def _tyre(ls, spin, k, surface):
+    """Contact force and moment of one wheel on any surface (plain Python).
+
+    Parameters
+    ----------
+    ls : tuple
+        The wheel's ``getLinkState`` (CoM = wheel centre; [5] the link frame's orientation,
+        [6], [7] linear and angular velocity, world frame).
+    spin : float
+        Axle joint rate ω_s [rad/s] (relative to the carrier, positive rolling forward).
+    k : tuple
+        ``(rho, t, stiffness, damping, tyre params, rolling-resistance coefficient)``.
+    surface : Surface
+        The road; the contact normal is re-evaluated at the contact point
+        (:func:`cornering.surface.contact_on_surface`).
+
+    Returns
+    -------
+    tuple
+        ``(force, patch point, torque, transport velocity v_P, axis a, forward f, N, F_x, F_y,
+        slip, camber)``; vectors are world-frame 3-tuples; slip, camber and F_y are signed to
+        the wheel's left.
+    """
+    c = ls[0]
+    x, y, z, w = ls[5]
+    a = (2.0 * (x * y - z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + x * w))
+    P, f, lat, gamma, _r, n, pen = contact_on_surface(surface, c, a, k[0], k[1])
+    return _tyre_loads(c, a, ls[6], ls[7], spin, P, n, f, lat, gamma, pen, k)
+
+
+def _tyres_surface(lf, sf, kf, lr, sr, kr, surface):
+    """Both wheels on a general surface: ``(front, rear)`` of :func:`_tyre`."""
+    return _tyre(lf, sf, kf, surface), _tyre(lr, sr, kr, surface)
+
+
+_UP = (0.0, 0.0, 1.0)
+
+
+def _tyre_flat(ls, spin, k, z0):
+    """:func:`_tyre` on the horizontal plane z = ``z0``, with the torus contact inlined.
+
+    With n = (0, 0, 1) the contact geometry of :func:`cornering.contact.torus_contact_scalar`
+    reduces to: heading f = (a_y, −a_x, 0)/h, lateral l = (a_x, a_y, 0)/h with
+    h = |a × n| = sqrt(a_x² + a_y²), camber γ = asin(−a_z), P = c + ρ u − t n with
+    u = −(n − a_z a)/h, so that P_z = c_z − ρ h − t (test_sim checks it against the general path).
+    """
+    rho, t = k[0], k[1]
+    c = ls[0]
+    x, y, z, w = ls[5]
+    ax = 2.0 * (x * y - z * w)
+    ay = 1.0 - 2.0 * (x * x + z * z)
+    az = 2.0 * (y * z + x * w)
+    h = math.sqrt(ax * ax + ay * ay)
+    ih = 1.0 / h
+    s = rho * ih
+    P = (c[0] + s * az * ax, c[1] + s * az * ay, c[2] - rho * h - t)
+    f = (ay * ih, -ax * ih, 0.0)
+    lat = (ax * ih, ay * ih, 0.0)
+    gamma = math.asin(-az if -1.0 <= az <= 1.0 else (-1.0 if az > 0.0 else 1.0))
+    return _tyre_loads(c, (ax, ay, az), ls[6], ls[7], spin, P, _UP, f, lat, gamma,
+                       z0 - P[2], k)
+
+
+def _tyres_flat(lf, sf, kf, lr, sr, kr, z0):
+    """Both wheels on the plane z = ``z0``: ``(front, rear)`` of :func:`_tyre_flat`."""
+    return _tyre_flat(lf, sf, kf, z0), _tyre_flat(lr, sr, kr, z0)
 
 
 def _finite_row(hist, i) -> bool:
@@ -1011,6 +1167,8 @@ def free_flight(bike: Bike, duration: float, dt: float = 5.0e-4, spin: float = 6
         c.resetBaseVelocity(body, (0.0, 0.0, 0.0), (roll_rate, 0.0, yaw_rate))
         for name in ("front_axle", "rear_axle"):
             c.resetJointState(body, engine.joint[name], 0.0, spin)
+        for rotor, (axle, gear) in engine.gears.items():
+            c.resetJointState(body, engine.joint[rotor], 0.0, gear * spin)
         stride = max(1, int(round(sample_every / dt)))
         n = int(round(duration / dt))
         ts, kes, hs = [], [], []
