@@ -50,8 +50,9 @@ def bench_solver(quick: bool):
     t_naive = (time.perf_counter() - t0) * (len(speeds) / len(rows))
     print(f"60 x 60 map, vectorised (incl. grip-limit line): {t_map:.2f} s "
           f"({int(m.feasible.sum())} feasible points)")
-    print(f"60 x 60 map, naive per-point loop{' (extrapolated from 1/4 of the rows)' if quick else ''}:"
-          f" {t_naive:.1f} s ({naive_ok * (len(speeds) // len(rows))} feasible points)")
+    note = " (extrapolated from 1/4 of the rows)" if quick else ""
+    print(f"60 x 60 map, naive per-point loop{note}: {t_naive:.1f} s "
+          f"({naive_ok * (len(speeds) // len(rows))} feasible points)")
     print(f"  speed-up of the vectorised map over the naive loop: {t_naive / t_map:.1f}x")
     print(f"  one map costs as much as {t_map / t_one:.0f} single solves")
 

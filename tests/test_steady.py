@@ -178,14 +178,14 @@ def test_kinematic_steer_and_front_camber_match_thesis_formulas(venox, phi_deg, 
     z = np.zeros(1)
     k = kinematics(vd, z, np.array([phi]), np.array([delta]), z)
     eps = venox.caster
-    # Cossalter: tan(Delta) = sin(delta) cos(eps) / (cos(phi) cos(delta) - sin(phi) sin(eps) sin(delta))
-    kin = math.atan2(math.sin(delta) * math.cos(eps),
-                     math.cos(phi) * math.cos(delta) - math.sin(phi) * math.sin(eps) * math.sin(delta))
+    # Cossalter: tan(Delta) = sin(d) cos(e) / (cos(phi) cos(d) - sin(phi) sin(e) sin(d))
+    sd, cd, se, ce = math.sin(delta), math.cos(delta), math.sin(eps), math.cos(eps)
+    kin = math.atan2(sd * ce, math.cos(phi) * cd - math.sin(phi) * se * sd)
     fr, ff = k["rc"].forward[0], k["fc"].forward[0]
     ours = math.atan2(fr[0] * ff[1] - fr[1] * ff[0], fr @ ff)
     assert ours == pytest.approx(kin, abs=1e-12)
     # front camber: sin(phi_f) = cos(delta) sin(phi) + cos(phi) sin(delta) sin(eps)
-    camber = math.asin(math.cos(delta) * math.sin(phi) + math.cos(phi) * math.sin(delta) * math.sin(eps))
+    camber = math.asin(cd * math.sin(phi) + math.cos(phi) * sd * se)
     assert k["fc"].camber[0] == pytest.approx(camber, abs=1e-12)
 
 

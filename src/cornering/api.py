@@ -172,7 +172,8 @@ def describe_bike(bike: _params.Bike) -> str:
         add(f"  {side} wheel: r = {w.radius:.3f} m, torus rho = {w.torus_radius:.3f} m, crown "
             f"t = {w.crown_radius:.3f} m; spin inertia {w.spin_inertia:.4f} kg m^2; mass "
             f"{w.mass:.2f} kg{' (default)' if w.mass_defaulted else ''}; transverse inertia "
-            f"{w.transverse_inertia:.4f} kg m^2; tyre {w.tyre_ref}, N0 = {w.tyre.nominal_load_N:.1f} N")
+            f"{w.transverse_inertia:.4f} kg m^2; tyre {w.tyre_ref}, "
+            f"N0 = {w.tyre.nominal_load_N:.1f} N")
     nf, nr = bike.static_loads
     tot = bike.total
     add(f"  total mass {tot.mass:.3f} kg; CoM x = {tot.com[0]:.4f} m, z = {tot.com[2]:.4f} m; "
@@ -200,7 +201,8 @@ def describe_bike(bike: _params.Bike) -> str:
             add(f"    {c.describe()}")
     else:
         add("  corrections: none")
-    add(f"  rider: {'separable body ' + bike.rider.name if bike.rider else 'merged (not separable)'}")
+    rider = f"separable body {bike.rider.name}" if bike.rider else "merged (not separable)"
+    add(f"  rider: {rider}")
     add("")
     add("flags:")
     for n in bike.notes or ("none",):

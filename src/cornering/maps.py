@@ -39,7 +39,7 @@ class CorneringMap:
     normal_load_front: np.ndarray
     normal_load_rear: np.ndarray
     lateral_accel: np.ndarray
-    max_speed: np.ndarray       # (n_radius,) largest feasible grid speed per radius [m/s], NaN if none
+    max_speed: np.ndarray       # (n_radius,) grip-limit speed per radius [m/s], NaN if none
 
     def rows(self):
         """One dict per grid point (SI), for CSV export."""

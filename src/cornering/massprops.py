@@ -11,8 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: Triangle-inequality slack required of every link, as a fraction of its largest principal moment
-#: (0.2 %: enough to survive rounding in pybullet's own check; the Whipple benchmark wheels have 0.5 %).
+#: Triangle-inequality slack required of every link, as a fraction of its largest principal
+#: moment (0.2 %: enough to survive rounding in pybullet's own check; the Whipple benchmark's
+#: wheels have 0.5 %).
 TRIANGLE_MARGIN = 0.002
 
 

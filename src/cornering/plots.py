@@ -215,8 +215,10 @@ def study_figure(curves, path, title: str):
 
 
 def validation_figures(rows: list, outdir) -> list:
-    """Simulation against solver per compared quantity, and error/tolerance against lateral
-    acceleration. ``rows`` are settled-state CSV rows (public names)."""
+    """Plot simulation against solver, and error/tolerance against lateral acceleration.
+
+    ``rows`` are settled-state CSV rows (public names).
+    """
     from pathlib import Path
 
     from .compare import COMPARED

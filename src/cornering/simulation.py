@@ -474,10 +474,13 @@ class _Engine:
         c.setGravity(0.0, 0.0, -gravity)
         self.joint = {}
         self.link = {"rear_frame": -1}
+        self.movable = []
         for j in range(c.getNumJoints(self.body)):
             info = c.getJointInfo(self.body, j)
             self.joint[info[1].decode()] = j
             self.link[info[12].decode()] = j
+            if info[2] != pb.JOINT_FIXED:
+                self.movable.append(info[1].decode())
         for name, j in self.joint.items():
             c.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, targetVelocity=0.0,
                                     force=0.0)
@@ -547,20 +550,25 @@ class _Engine:
         lin, ang = c.getBaseVelocity(body)
         frame_pos, frame_orn = c.multiplyTransforms(pos, orn, *self.base_inertial_inv)
         return dict(base_frame_position=tuple(frame_pos), base_frame_orientation=tuple(frame_orn),
-                    base_com_position=tuple(pos), base_linear_velocity=tuple(lin),
+                    base_com_position=tuple(pos), base_com_orientation=tuple(orn),
+                    base_inertial=self.base_inertial, base_linear_velocity=tuple(lin),
                     base_angular_velocity=tuple(ang),
-                    joints={n: tuple(c.getJointState(body, j)[:2]) for n, j in self.joint.items()})
+                    joints={n: tuple(c.getJointState(body, self.joint[n])[:2])
+                            for n in self.movable})
 
     def restore(self, state: dict) -> None:
         """Set the state of :meth:`capture` (also across a change of the base link's CoM, e.g.
         with or without a separate rider: the CoM velocity is moved to the new CoM)."""
         c, body = self.client, self.body
-        if set(state["joints"]) != set(self.joint):
+        if set(state["joints"]) != set(self.movable):
             raise ValueError(f"resume: the earlier run's joints {sorted(state['joints'])} are "
-                             f"not this model's {sorted(self.joint)}")
-        pos, orn = c.multiplyTransforms(state["base_frame_position"],
-                                        state["base_frame_orientation"], *self.base_inertial)
+                             f"not this model's {sorted(self.movable)}")
         old = state["base_com_position"]
+        if tuple(state["base_inertial"]) == tuple(self.base_inertial):
+            pos, orn = old, state["base_com_orientation"]       # the same base link: exact
+        else:
+            pos, orn = c.multiplyTransforms(state["base_frame_position"],
+                                            state["base_frame_orientation"], *self.base_inertial)
         w = state["base_angular_velocity"]
         r = (pos[0] - old[0], pos[1] - old[1], pos[2] - old[2])
         v = state["base_linear_velocity"]

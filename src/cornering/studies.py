@@ -1,5 +1,7 @@
-"""Parameter studies like the seed thesis's chapter 5: roll, steer and steering torque against
-speed at one radius, for rider postures, bank angles, hub motors and different bikes.
+"""Parameter studies like the seed thesis's chapter 5.
+
+Roll, steer and steering torque against speed at one radius, for rider postures, bank angles,
+hub motors and different bikes.
 
 Each curve is one vectorised solve over the speeds; infeasible speeds are NaN.
 """

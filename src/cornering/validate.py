@@ -208,9 +208,10 @@ def summary_markdown(outcomes: list, rows: list, total_wall: float) -> str:
             sol = r[f"solver_{name}"]
             raw = r.get(f"sim_dt_{name}")
             half = r.get(f"sim_half_dt_{name}")
-            fmt = (lambda v: "-" if v is None else f"{v - sol:+.4g}")
-            L.append(f"| {name} | {e:+.4g} | ±{t:.4g} | {r['scenario']} | {fmt(raw)} | "
-                     f"{fmt(half)} |")
+            raw_s = "-" if raw is None else f"{raw - sol:+.4g}"
+            half_s = "-" if half is None else f"{half - sol:+.4g}"
+            L.append(f"| {name} | {e:+.4g} | ±{t:.4g} | {r['scenario']} | {raw_s} | "
+                     f"{half_s} |")
     return "\n".join(L) + "\n"
 
 
