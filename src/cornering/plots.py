@@ -157,6 +157,11 @@ def combined_figure(m, path):
     if np.nanmin(inv) < 1 < np.nanmax(inv):
         ax.contour(X, Y, inv, levels=[1.0], colors="navy", linewidths=1.6, linestyles=":")
         lines.append(plt.Line2D([], [], color="navy", lw=1.6, ls=":", label="neutral (ξ = 1)"))
+    if m.outside_data.any():
+        ax.contourf(X, Y, m.outside_data.astype(float), levels=[0.5, 1.5], colors="none",
+                    hatches=["////"])
+        lines.append(plt.matplotlib.patches.Patch(facecolor="none", edgecolor="k", hatch="////",
+                                                  label="slip beyond λ_max (outside tyre data)"))
     _limit_line(ax, m)
     lines.append(plt.Line2D([], [], color="k", lw=2.2, label="grip limit"))
     for c, lab in zip(colors, ["understeer (0 < ξ < 1)", "oversteer, τ < 0",
