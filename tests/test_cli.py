@@ -119,3 +119,48 @@ def test_compare_writes_four_studies(capsys, tmp_path):
     text = (Path(tmp_path) / "compare.csv").read_text()
     for study in ("posture", "bank", "hub motor", "bikes"):
         assert f"\n{study}," in text
+
+
+def test_urdf_command_writes_a_file(capsys, tmp_path):
+    out = tmp_path / "venox.urdf"
+    code, _, _ = run(capsys, "urdf", "--bike", "venox", "-o", str(out), "--rider")
+    assert code == 0
+    text = out.read_text()
+    assert "<robot" in text and 'name="rider"' in text and 'name="steer"' in text
+    code, _, err = run(capsys, "urdf", "--bike", "motorcycle1", "-o", str(out), "--rider")
+    assert code == 2 and "rider" in err
+
+
+@pytest.mark.parametrize("argv,words", [
+    (["--bike", "nope", "--radius", "50", "--speed", "20"], "known bikes"),
+    (["--bike", "venox", "--radius", "0", "--speed", "20"], "radius must be positive"),
+    (["--bike", "venox", "--radius", "50", "--speed", "20", "--dt", "0.001"], "at most 0.0005"),
+    (["--bike", "venox", "--radius", "50", "--speed", "45"], "largest feasible speed"),
+])
+def test_simulate_bad_input(argv, words):
+    exe = Path(sys.executable).with_name("simulate")
+    proc = subprocess.run([str(exe), *argv], capture_output=True, text=True)
+    assert proc.returncode == 2, proc.stderr
+    assert words in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_simulate_json_csv_plot_and_time_limit(tmp_path):
+    """A deliberately short run: it cannot settle, says why, exits 1, still writes whole files."""
+    exe = Path(sys.executable).with_name("simulate")
+    csv_path, plot, hist = tmp_path / "s.csv", tmp_path / "h.png", tmp_path / "h.csv"
+    proc = subprocess.run([str(exe), "--bike", "venox", "--radius", "50", "--speed", "15",
+                           "--duration", "2", "--json", "--csv", str(csv_path), "--plot",
+                           str(plot), "--history", str(hist)], capture_output=True, text=True)
+    assert proc.returncode == 1, proc.stderr
+    rec = json.loads(proc.stdout)
+    assert rec["settled"] is False and rec["reason"] == "time limit"
+    assert {"sim", "analytic", "error", "settle_time_s"} <= set(rec)
+    assert SOLVE_KEYS - {"steer_torque_parts_Nm", "steering_ratio", "steering_class",
+                         "converged", "residual", "warnings", "kinematic_steer_deg"} <= set(
+                             rec["sim"]) | {"bike", "radius_m", "speed_mps", "turn"}
+    assert "did not settle" in proc.stderr
+    header = csv_path.read_text().splitlines()[0].split(",")
+    from cornering.validate import settled_columns
+    assert header == settled_columns()
+    assert plot.stat().st_size > 10000
+    assert hist.read_text().startswith("t_s,")
