@@ -1,8 +1,12 @@
 """The multibody simulation: engine invariants, every model for a short run, one full settle
-against the steady-state solver, the mirror image, and the pure controller and settle modules.
+against the steady-state solver, the mirror image, and the pure controller and settle modules;
+the plane fast path against the general contact, resuming a run (same dt: the same trajectory;
+dt/2: settled at once), a banked turn against the solver, and geared hub motors (gear ratio,
+free-flight invariants).
 
 Durations on the 2-core project machine (measured): the free-flight checks ~1 s, the short runs
-~0.3 s per model, the full Venox settle ~2 s, the mirror check ~0.5 s.
+~0.3 s per model, the full Venox settle ~2 s, the mirror check ~0.5 s, the banked settle with
+its dt/2 continuation ~3 s.
 """
 
 from __future__ import annotations
@@ -15,9 +19,11 @@ import pytest
 from cornering.controller import RiderController, default_gains
 from cornering.params import known_bikes, load_bike
 from cornering.settle import SettleThresholds, check_failure, check_settled
-from cornering.simulation import (MAX_DT, STATE_KEYS, SimConfig, SimResult, free_flight,
-                                  render_snapshot, simulate_turn)
+from cornering import surface as surfaces
+from cornering.simulation import (MAX_DT, STATE_KEYS, SimConfig, SimResult, _tyre, _tyre_flat,
+                                  _wheel_constants, free_flight, render_snapshot, simulate_turn)
 from cornering.steady import solve_turn
+from cornering.variants import HubMotor, with_hub_motor
 
 pytest.importorskip("pybullet")
 
@@ -175,3 +181,113 @@ def test_settle_checks():
     assert check_failure(0.1, False, 1.0, 1.0, 20.0, 20.0, th)[0] == "diverged"
     assert check_failure(0.1, True, 10.0, 1.0, 20.0, 20.0, th)[0] == "diverged"
     assert check_failure(0.1, True, 1.0, 1.0, 20.0, 20.0, th) is None
+
+
+# ---- resume, banked road, hub motors ----------------------------------------------------------
+
+def test_flat_fast_path_is_the_general_contact():
+    """The inlined plane contact of the step loop equals the general surface path."""
+    bike = load_bike("venox")
+    k = _wheel_constants(bike.front_wheel, SimConfig())
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        roll, yaw, pitch = rng.uniform(-1.0, 1.0), rng.uniform(-3, 3), rng.uniform(-0.1, 0.1)
+        # quaternion of Rz(yaw) Rx(roll) Ry(pitch)
+        def q(axis, a):
+            v = [0.0, 0.0, 0.0]
+            v[axis] = math.sin(a / 2)
+            return np.array(v + [math.cos(a / 2)])
+        def mul(p, r):
+            x1, y1, z1, w1 = p
+            x2, y2, z2, w2 = r
+            return np.array([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                             w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                             w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+                             w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2])
+        orn = tuple(mul(mul(q(2, yaw), q(0, roll)), q(1, pitch)))
+        centre = (rng.uniform(-5, 5), rng.uniform(-5, 5), 0.3 * math.cos(roll) - 0.0004)
+        ls = (centre, orn, None, None, None, orn, tuple(rng.normal(0, 10, 3)),
+              tuple(rng.normal(0, 3, 3)))
+        spin = float(rng.uniform(-80, 80))
+        fast = _tyre_flat(ls, spin, k, 0.0)
+        slow = _tyre(ls, spin, k, surfaces.Flat())
+        for a, b in zip(fast, slow):
+            np.testing.assert_allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
+                                       rtol=1e-9, atol=1e-9)
+
+
+def test_resume_at_the_same_step_continues_the_run():
+    """A run resumed from another's final state continues it (base, joints, controller)."""
+    bike = load_bike("venox")
+    kw = dict(settle_min_time=100.0)
+    whole = simulate_turn(bike, 50.0, 20.0, config=SimConfig(duration=2.0, **kw))
+    first = simulate_turn(bike, 50.0, 20.0, config=SimConfig(duration=1.0, **kw))
+    rest = simulate_turn(bike, 50.0, 20.0, config=SimConfig(duration=1.0, resume=first, **kw))
+    assert rest.diagnostics["resumed"] and first.final_state["controller"]
+    i0 = len(first.history["t"]) - 1
+    for key in ("roll", "steer", "steer_torque", "radius", "speed", "normal_load_front"):
+        a, b = whole.history[key][i0:], rest.history[key]
+        scale = float(np.max(np.abs(a)))
+        np.testing.assert_allclose(b, a[:len(b)], rtol=0, atol=1e-6 * scale, err_msg=key)
+    with pytest.raises(ValueError, match="resume"):
+        simulate_turn(bike, 50.0, 19.0, config=SimConfig(duration=0.1, resume=first))
+    with pytest.raises(ValueError, match="resume"):
+        SimConfig(resume=object())
+
+
+def test_resume_at_half_the_step_settles_at_once(venox_settled):
+    """Resumed at dt/2 from a settled run, the run is settled after the minimum time and its
+    state moves only by the first-order time-step bias."""
+    bike, res = venox_settled
+    half = simulate_turn(bike, 50.0, 20.0, config=SimConfig(dt=MAX_DT / 2, resume=res))
+    assert half.settled, half.detail
+    assert half.settle_time <= half.config.settle_min_time + 1.0
+    for key, (absolute, relative) in TOLERANCES.items():
+        a, b = res.state[key], half.state[key]
+        assert abs(b - a) <= 0.5 * (absolute + relative * abs(a)), (key, a, b)
+
+
+def test_banked_turn_agrees_with_the_solver():
+    """Venox, R = 50 m, V = 17 m/s, right turn on a 10° cone: roll and pitch from the vertical,
+    cambers from the road normal, R and V at the rear contact, as in the solver."""
+    bike = load_bike("venox")
+    bank = math.radians(10.0)
+    road = surfaces.Cone((0.0, -50.0), 50.0, bank)
+    run = simulate_turn(bike, 50.0, 17.0, "right", SimConfig(surface=road))
+    assert run.settled, run.detail
+    half = simulate_turn(bike, 50.0, 17.0, "right", SimConfig(surface=road, dt=MAX_DT / 2,
+                                                               resume=run))
+    assert half.settled, half.detail
+    est = {k: 2.0 * half.state[k] - run.state[k] for k in run.state}
+    sol = solve_turn(bike, 50.0, 17.0, turn="right", bank=bank)
+    assert sol.ok
+    for key, (absolute, relative) in TOLERANCES.items():
+        want = getattr(sol, key)
+        assert abs(est[key] - want) <= absolute + relative * abs(want), (key, est[key], want)
+    # the bank matters: on the flat the same turn needs visibly more camber at the front
+    flat = solve_turn(bike, 50.0, 17.0, turn="right")
+    assert abs(flat.camber_front - est["camber_front"]) > math.radians(5.0)
+
+
+def _geared(bike_key="venox", wheel="rear", gear=5.0):
+    return with_hub_motor(load_bike(bike_key), HubMotor(wheel, 12.0, 0.05, gear))
+
+
+def test_geared_hub_motor_rotor_turns_at_the_gear_ratio():
+    for wheel in ("rear", "front"):
+        bike = _geared(wheel=wheel)
+        res = simulate_turn(bike, 50.0, 10.0, config=SimConfig(duration=1.5))
+        assert res.reason == "time limit", res.detail
+        joints = res.final_state["joints"]
+        axle, rotor = joints[f"{wheel}_axle"][1], joints[f"{wheel}_rotor_spin"][1]
+        assert axle > 20.0
+        assert rotor == pytest.approx(5.0 * axle, rel=1e-6)
+        assert abs(res.history["roll"][-1] - res.history["roll"][0]) < math.radians(3.0)
+
+
+def test_geared_hub_motor_conserves_energy_and_momentum():
+    """The gear constraint is internal: free-flight invariants drift as without it."""
+    run = free_flight(_geared(), 2.0, dt=MAX_DT, spin=60.0, yaw_rate=0.5)
+    e_drift, h_drift = _drift(run)
+    assert e_drift < FREE_FLIGHT_ENERGY_DRIFT
+    assert h_drift < FREE_FLIGHT_MOMENTUM_DRIFT

@@ -22,9 +22,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cornering.massprops import RigidBody, combine
+from cornering.massprops import RigidBody, combine, inertia_problem
 from cornering.params import known_bikes, load_bike
+from cornering.variants import HubMotor, Posture, with_hub_motor, with_posture
 from urdf_gen import build_urdf, write_urdf
+from urdf_gen.generate import ROTOR_TRANSVERSE_TRANSFER, urdf_links
 
 pybullet = pytest.importorskip("pybullet")
 
@@ -33,6 +35,23 @@ REL_TOL = 1e-6
 
 CASES = [(k, rider) for k in known_bikes() for rider in (False, True)
          if not rider or load_bike(k).rider is not None]
+
+#: Variants (rider posture, hub motors): name -> bike factory.
+VARIANTS = {
+    "venox+geared-rear-motor": lambda: with_hub_motor(load_bike("venox"),
+                                                      HubMotor("rear", 12.0, 0.05, 5.0)),
+    "gtr+geared-front-motor": lambda: with_hub_motor(load_bike("yamaha"),
+                                                     HubMotor("front", 6.0, 0.02, 8.0)),
+    "venox+direct-rear-motor": lambda: with_hub_motor(load_bike("venox"),
+                                                      HubMotor("rear", 15.0, 0.08)),
+    "gk+posture-left": lambda: with_posture(load_bike("grand-king"),
+                                            Posture(offset=0.15, lean=math.radians(15)), "left"),
+    "venox+posture-right": lambda: with_posture(load_bike("venox"),
+                                                Posture(offset=0.2, lean=math.radians(10),
+                                                        forward=0.05, up=-0.03), "right"),
+}
+VARIANT_CASES = [(k, rider) for k in VARIANTS for rider in (False, True)
+                 if not rider or VARIANTS[k]().rider is not None]
 
 
 @contextlib.contextmanager
@@ -108,18 +127,18 @@ def _assert_body_close(got: RigidBody, want: RigidBody, length: float):
                                err_msg=f"{want.name} inertia")
 
 
-@pytest.mark.parametrize("key,rider", CASES, ids=[f"{k}{'-rider' if r else ''}" for k, r in CASES])
-def test_urdf_matches_as_built(key, rider, client, tmp_path):
-    bike = load_bike(key)
+def _check_urdf_against_as_built(bike, rider, client, tmp_path):
     text = build_urdf(bike, separate_rider=rider)
     root = ET.fromstring(text)
     names = {e.get("name") for e in root.findall("link")}
-    want_links = {"rear_frame", "fork", "front_wheel", "rear_wheel"}
-    want_links |= {"rider"} if rider else set()
+    want_links = set(bike.links(separate_rider=rider))
     assert names == want_links
+    assert {"rear_frame", "fork", "front_wheel", "rear_wheel"} <= names
     joints = {e.get("name"): e.get("type") for e in root.findall("joint")}
+    rotors = {f"{side}_rotor_spin": "continuous" for side in ("front", "rear")
+              if f"{side}_rotor" in names}
     assert joints == {"steer": "revolute", "front_axle": "continuous", "rear_axle": "continuous",
-                      **({"rider_mount": "fixed"} if rider else {})}
+                      **({"rider_mount": "fixed"} if rider else {}), **rotors}
     assert not root.findall(".//collision"), "tyre forces come from our law: no collision shapes"
     assert all(link.find("visual") is not None for link in root.findall("link"))
 
@@ -129,12 +148,55 @@ def test_urdf_matches_as_built(key, rider, client, tmp_path):
         assert pybullet.getCollisionShapeData(body, j, physicsClientId=client) == ()
 
     got = _pybullet_bodies(client, body, links)
-    for name, link in bike.links(separate_rider=rider).items():
+    for name, link in urdf_links(bike, separate_rider=rider).items():
         _assert_body_close(got[name], link, bike.wheelbase)
-    rear_parts = ["rear_frame", "rear_wheel"] + (["rider"] if rider else [])
-    _assert_body_close(combine("front", [got["fork"], got["front_wheel"]]), bike.front,
+    front_parts = ["fork", "front_wheel"] + (["front_rotor"] if "front_rotor" in got else [])
+    rear_parts = (["rear_frame", "rear_wheel"] + (["rider"] if rider else [])
+                  + (["rear_rotor"] if "rear_rotor" in got else []))
+    _assert_body_close(combine("front", [got[n] for n in front_parts]), bike.front,
                        bike.wheelbase)
     _assert_body_close(combine("rear", [got[n] for n in rear_parts]), bike.rear, bike.wheelbase)
+    return got
+
+
+@pytest.mark.parametrize("key,rider", CASES, ids=[f"{k}{'-rider' if r else ''}" for k, r in CASES])
+def test_urdf_matches_as_built(key, rider, client, tmp_path):
+    bike = load_bike(key)
+    got = _check_urdf_against_as_built(bike, rider, client, tmp_path)
+    for name, link in bike.links(separate_rider=rider).items():
+        _assert_body_close(got[name], link, bike.wheelbase)
+
+
+@pytest.mark.parametrize("key,rider", VARIANT_CASES,
+                         ids=[f"{k}{'-rider' if r else ''}" for k, r in VARIANT_CASES])
+def test_variant_urdf_matches_as_built(key, rider, client, tmp_path):
+    """Hub motors (geared: a rotor link; direct: inside the wheel) and rider postures (a moved,
+    rotated rider: full tensor, lateral CoM) reach pybullet with the as-built assemblies."""
+    bike = VARIANTS[key]()
+    got = _check_urdf_against_as_built(bike, rider, client, tmp_path)
+    links = bike.links(separate_rider=rider)
+    for side in ("front", "rear"):
+        wheel = bike.front_wheel if side == "front" else bike.rear_wheel
+        if wheel.geared_motor:
+            rotor = got[f"{side}_rotor"]
+            i = wheel.motor_inertia
+            assert rotor.mass == pytest.approx(0.5 * wheel.motor_mass, rel=REL_TOL)
+            np.testing.assert_allclose(
+                rotor.inertia, np.diag([0.5 + ROTOR_TRANSVERSE_TRANSFER, 1.0,
+                                        0.5 + ROTOR_TRANSVERSE_TRANSFER]) * i,
+                rtol=0, atol=REL_TOL * i)
+            assert inertia_problem(links[f"{side}_rotor"].inertia) is not None, (
+                "the thin-disc rotor is why the transfer exists")
+        elif wheel.motor_mass:
+            _assert_body_close(got[f"{side}_wheel"], links[f"{side}_wheel"], bike.wheelbase)
+            assert got[f"{side}_wheel"].inertia[1, 1] == pytest.approx(
+                wheel.spin_inertia + wheel.motor_inertia, rel=REL_TOL)
+    if rider and bike.rider is not None:
+        _assert_body_close(got["rider"], links["rider"], bike.wheelbase)
+        if "posture" in key:
+            r = got["rider"]
+            assert abs(r.com[1]) > 0.1, "the rider hangs off to one side"
+            assert abs(r.inertia[1, 2]) > 1e-3, "the lean gives a y-z product of inertia"
 
 
 @pytest.mark.parametrize("key", known_bikes())

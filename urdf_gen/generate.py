@@ -218,8 +218,11 @@ def _wheel_visuals(bike: Bike, side: str) -> str:
 
 
 def urdf_links(bike: Bike, separate_rider: bool = False) -> dict:
-    """The links as written into the URDF: :meth:`cornering.params.Bike.links`, with the
-    transverse-inertia transfer of :data:`ROTOR_TRANSVERSE_TRANSFER` onto each geared rotor."""
+    """The links as written into the URDF.
+
+    :meth:`cornering.params.Bike.links`, with the transverse-inertia transfer of
+    :data:`ROTOR_TRANSVERSE_TRANSFER` onto each geared rotor from its carrier.
+    """
     links = dict(bike.links(separate_rider=separate_rider))
     for side in ("front", "rear"):
         name = ROTORS[side][0]

@@ -20,11 +20,16 @@ The loops, from the outside in:
    Linearised, ``ë ≈ −Ω² e − G·Δφ`` with ``G = g/cos²φ0`` (the lateral acceleration per radian of
    roll) and ``Ω = V/R`` (at fixed roll and speed a wider circle needs less lateral acceleration:
    a natural stiffness). The three gains place a triple pole at ``−ω``: ``k_de = 3ω/G``,
-   ``k_pe = (3ω² − Ω²)/G``, ``k_ie = ω³/G``, with ``ω = max(PATH_BANDWIDTH,
-   PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0``. Leaving the ``Ω²`` term out leaves a slow
-   real pole near ``−G k_ie/(G k_pe + Ω²)`` (a 12 s tail on the Venox at 50 m, measured). The
-   correction is clamped to ``±path_authority``. The radial velocity may be low-passed with the
-   time constant ``PATH_RATE_FILTER`` (default 0: off; 0.1–0.3 s made no case better, measured).
+   ``k_pe = (3ω² − Ω²)/G``, ``k_ie = ω³/G``, with ``ω = max(PATH_BANDWIDTH·sqrt(s),
+   PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0``; ``s = min(1, Fr/K1_FROUDE)`` is the
+   low-speed factor (``Fr = V²/(g p)``): below ``Fr = 3`` the roll loop is slower, and a path loop
+   at 0.5 rad/s then drove a 0.2–0.4 Hz oscillation of roll target, roll and radius at
+   R = 15 m, V = 3.5 m/s on every seed bike (growing to ±10° of roll on Motorcycle 1, capsizing
+   the Grand King and the Yamaha; at 0.25 rad/s all five settled, measured). Leaving the ``Ω²``
+   term out leaves a slow real pole near ``−G k_ie/(G k_pe + Ω²)`` (a 12 s tail on the Venox at
+   50 m, measured). The correction is clamped to ``±path_authority``. The radial velocity may be
+   low-passed with the time constant ``PATH_RATE_FILTER`` (default 0: off; 0.1–0.3 s made no
+   case better, measured).
    The roll target starts at the measured roll and moves toward ``φ_t`` at most at
    ``ROLL_TARGET_RATE``: from upright the rider leans in over a few seconds instead of
    countersteering 20° at once (which capsized the Venox from upright, measured).
@@ -35,7 +40,18 @@ The loops, from the outside in:
    (the findings' ``− k1·(roll error)`` with roll error ``φ_t − φ``). ``k1`` is scheduled with
    speed: ``k1 = max(k1_min, k1_froude / Fr)`` with ``Fr = V²/(g p)``, because the roll moment a
    steer angle produces grows with ``V²/p`` and must beat gravity ``g``; above ``Fr = k1_froude``
-   the findings' fixed ``k1 = 1`` is kept.
+   the findings' fixed ``k1 = 1`` is kept. ``k2`` follows the same law below ``Fr = 3``
+   (``k2 = K2_S·(K1_FROUDE/Fr)^K2_LOW_EXPONENT``, exponent 1: ``k2/k1 = 0.3 s``): in the
+   second-order lean model ``h φ̈ = g φ − (V²/p) δ − (b V/p) δ̇`` the damping that ``k2`` adds
+   scales with ``V²``. With the fixed 0.3 s the Yamaha at 15 m / 3.5 m/s kept a 0.6 Hz roll
+   oscillation of ±0.8° (exponent 0.5: still ±0.8°; 0.75 and 1: settled in 30 s); at 30 m/s a
+   fixed 0.6 s made every bike at R = 120 m slower or unstable (measured).
+   **No roll integral** (``k3 = 0``; the findings used 0.5 s⁻¹): the path integral already
+   removes every steady error (it finds the roll target that holds the radius, whatever steady
+   roll-error offset ``(δ − p/R)/k1`` the steer needs), and the second integrator in cascade
+   made the slow loops ring: with 0.5 s⁻¹ the Grand King, Venox and Choinori at R = 120 m,
+   V = 30 m/s, the Choinori at 30–100 m, and all five bikes at 15 m / 3.5 m/s did not settle or
+   capsized in 60 s; with 0 every one of them settled (measured, 37 scenarios).
 3. **Steering servo**: ``τ = K_s (δ_c − δ) − C_s δ̇`` [N·m], about the steering axis, applied
    equal and opposite to the fork and the rear frame. Once settled ``δ̇ = 0`` and ``τ`` is the
    rider's steering torque, whatever the gains (section 6). The servo is scheduled with the front
@@ -43,20 +59,29 @@ The loops, from the outside in:
    damping ratio: ``K_s = I_s ω_s²``, ``C_s = 2 ζ_s ω_s I_s`` with ``ω_s = 16 rad/s`` (the
    findings' K_s = 150 N·m/rad on the Venox, I_s = 0.58 kg·m²) and ``ζ_s = 0.48``. With the fixed
    150 N·m/rad, the seed forks of I_s = 1.8–3.9 kg·m² (Yamaha, Grand King, Choinori) ring at the
-   servo's ~1 Hz resonance and capsize (measured).
+   servo's ~1 Hz resonance and capsize (measured). The servo is designed for at least
+   ``SERVO_INERTIA_FLOOR = 0.16 kg·m²`` (the rider's hands hold the bar: a rider's arms do not
+   get lighter with the fork): the Choinori's front (as-built, principal-axis correction)
+   has 0.10 kg·m², for which 16 rad/s gives only 26 N·m/rad; its steady torque of 1.6 N·m then
+   needs a 3.5° servo offset, and at R = 120 m, V = 30 m/s it kept a 0.2 Hz limit cycle of
+   ±0.1° (std(roll) 7.7e-4 rad); the floor (41 N·m/rad) settles it in 21 s. A stiffer servo
+   for every bike is not the answer: at 24 rad/s the Yamaha (0.20 kg·m²) at R = 120 m,
+   V = 30 m/s oscillated, at 32 rad/s it capsized in 4 s (measured).
 4. **Speed loop**: ``τ_drive = f·m·g·r_r + K_pv (V_t − V) + K_iv ∫(V_t − V)`` on the rear axle, with
    ``K_pv = m_eff r_r / T_speed`` and ``K_iv = K_pv / T_speed_i``; ``m_eff`` includes the wheels'
    spin inertia over their radius squared.
 
 Integrators are clamped (anti-windup) at the documented limits.
 
-Known limits (measured, seed models at R = 50 m): the schedule holds every model at 10 m/s
-(12–13° of roll), the Venox and Motorcycle 1 at 19–20 m/s (41–44°), the Yamaha and Grand King
-up to 15 m/s (about 25°). The three bikes whose as-built forks have 1.8–3.9 kg·m² about the
-steering axis (Yamaha, Grand King, Choinori) capsize within 2 s at 17 m/s and above: open loop
-their weave is unstable there, a steering damper makes it worse, and with the steer held by
-the servo the roll oscillation is stable but lightly damped; only roll gains some twenty times
-lower (k1 ≈ 0.05, k2 ≈ 0.01 s) kept the Yamaha up, too weak to recover from the start.
+Measured (seed models, as-built inertia with the principal-axis correction, dt = 0.5 ms, from
+init "guess"): every scenario of ``scenarios/*.yaml`` (37: five bikes at R = 15–120 m,
+V = 3.5–30 m/s, 5–42° of lean, both directions; rider postures, 8–10° banks, a rear hub motor)
+settles in 13–32 s and its dt/2 continuation (``SimConfig.resume``) within 4.1–4.6 s. The
+slowest are the R = 15 m, V = 3.5 m/s turns (25–32 s: the slowed path loop). Before this
+schedule (fixed k2, roll integral 0.5 s⁻¹, no servo floor) 13 of the 37 failed. History: with
+the earlier as-built forks of 1.8–3.9 kg·m² about the steering axis (Yamaha, Grand King,
+Choinori) those bikes capsized within 2 s at 17 m/s and above (open-loop weave unstable, a
+steering damper made it worse); that no longer applies to the corrected forks of 0.1–0.5 kg·m².
 """
 
 from __future__ import annotations
@@ -72,14 +97,20 @@ __all__ = ["ControllerGains", "Measurement", "RiderController", "default_gains"]
 K1_MIN = 1.0
 #: Froude number V²/(g p) below which k1 grows as K1_FROUDE / Fr (our scheduling, see module).
 K1_FROUDE = 3.0
-#: Roll-rate gain [rad steer / (rad/s roll)] = [s].
+#: Roll-rate gain [rad steer / (rad/s roll)] = [s] at and above Fr = K1_FROUDE; below it grows
+#: as sqrt(K1_FROUDE / Fr) (see the module docstring).
 K2_S = 0.3
-#: Roll-error integral gain [1/s].
-K3_PER_S = 0.5
+#: Exponent of that growth: k2 = K2_S (K1_FROUDE / Fr)^K2_LOW_EXPONENT below Fr = K1_FROUDE.
+K2_LOW_EXPONENT = 1.0
+#: Roll-error integral gain [1/s]: 0, no roll integral (the path integral alone removes the
+#: steady errors; see the module docstring for what the findings' 0.5 s⁻¹ did).
+K3_PER_S = 0.0
 #: Steering servo natural frequency sqrt(K_s/I_s) [rad/s] and damping ratio (dimensionless).
 #: 16 rad/s is K_s = 150 N·m/rad on the Venox; twice the stiffness excited its weave.
 SERVO_FREQUENCY = 16.0
 SERVO_DAMPING_RATIO = 0.48
+#: Smallest steering inertia the servo is designed for [kg·m²] (see the module docstring).
+SERVO_INERTIA_FLOOR = 0.16
 #: Time constant of the low-pass on the radial velocity in the path loop [s].
 PATH_RATE_FILTER = 0.0
 #: Path loop bandwidth: triple pole at −ω [rad/s], and its floor as a multiple of the yaw rate V/R.
@@ -182,20 +213,23 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
     roll_ff = math.atan(speed * speed / (gravity * radius))
     g_lat = gravity / math.cos(roll_ff) ** 2          # d(a_lat)/dφ [m/s² per rad]
     yaw_rate = speed / radius
-    w = max(PATH_BANDWIDTH, PATH_BANDWIDTH_PER_YAW_RATE * yaw_rate)
     froude = speed * speed / (gravity * wheelbase)
+    low = min(1.0, froude / K1_FROUDE)               # 1 at and above Fr = K1_FROUDE
+    w = max(PATH_BANDWIDTH * math.sqrt(low), PATH_BANDWIDTH_PER_YAW_RATE * yaw_rate)
     k1 = max(K1_MIN, K1_FROUDE / froude)
+    k2 = K2_S / low ** K2_LOW_EXPONENT
     m_eff = mass + spin_inertia_sum / (rear_radius * rear_radius)
     k_pv = m_eff * rear_radius / SPEED_TIME_CONSTANT
     mgr = mass * gravity * rear_radius
+    i_servo = max(steer_inertia, SERVO_INERTIA_FLOOR)
     return ControllerGains(
         roll_ff=roll_ff, steer_ff=wheelbase / radius,
         k_pe=(3.0 * w * w - yaw_rate * yaw_rate) / g_lat, k_de=3.0 * w / g_lat, k_ie=w ** 3 / g_lat,
         rate_filter=PATH_RATE_FILTER, path_authority=PATH_AUTHORITY,
         roll_target_rate=ROLL_TARGET_RATE,
-        k1=k1, k2=K2_S, k3=K3_PER_S, roll_integral_limit=ROLL_INTEGRAL_LIMIT,
-        servo_stiffness=steer_inertia * SERVO_FREQUENCY ** 2,
-        servo_damping=2.0 * SERVO_DAMPING_RATIO * SERVO_FREQUENCY * steer_inertia,
+        k1=k1, k2=k2, k3=K3_PER_S, roll_integral_limit=ROLL_INTEGRAL_LIMIT,
+        servo_stiffness=i_servo * SERVO_FREQUENCY ** 2,
+        servo_damping=2.0 * SERVO_DAMPING_RATIO * SERVO_FREQUENCY * i_servo,
         steer_command_limit=STEER_COMMAND_LIMIT,
         drive_ff=rolling_resistance * mgr, k_pv=k_pv, k_iv=k_pv / SPEED_INTEGRAL_TIME,
         drive_integral_limit=SPEED_INTEGRAL_LIMIT * mgr,

@@ -23,6 +23,37 @@ per call, pybullet-notes.md) evaluates:
 * the tyre's moments about n, aligning ``−t F_y`` and twisting ``M1 γ``, and the rolling-resistance
   moment ``f N r_e`` about the axle opposing spin, as one external torque on the wheel.
 
+On a horizontal plane (:class:`FlatSurface`, :class:`cornering.surface.Flat`) the step loop runs
+:func:`_tyre_flat`, the same maths written out for n = (0, 0, 1) (a test keeps it equal to the
+general path). On any other surface, e.g. the banked turn :class:`cornering.surface.Cone` (a
+cone about the turn centre's vertical axis, as in the solver), :func:`_tyre` finds the contact
+with :func:`cornering.surface.contact_on_surface` (normal re-evaluated at the contact point)
+and the penetration along that normal. Roll and pitch stay measured from the vertical, cambers
+from the road normal, radius and speed horizontally at the rear patch; the initial pose puts
+the rear contact at the origin on the road, sunk along the normal there, and solves the pitch
+that puts the front tyre on the road; the initial roll guess is atan(V²/gR) from the vertical.
+The cone costs about a third of the speed (three contact passes per wheel); the plane does not
+pay for it.
+
+A geared hub motor's rotor is a link of its own (:mod:`urdf_gen`) coupled to its wheel's axle
+by a pybullet JOINT_GEAR constraint (:meth:`_Engine._gear`): rotor rate = gear × axle rate,
+verified in test_sim along with the free-flight energy and momentum. A direct-drive motor is
+part of the wheel link.
+
+``SimConfig.resume`` continues an earlier run from its ``SimResult.final_state``: base pose and
+velocity, every joint's angle and rate, the controller's internal state before its last update
+and the target circle's centre. Resumed at the same dt the continuation matches the
+uninterrupted run to round-off (test_sim); resumed at dt/2 a settled run stays settled, and
+the settle check declares it after ``settle_min_time`` as usual (4.1–4.6 s over the 37
+scenarios, measured), which is how the cross-validation gets its dt/2 estimate cheaply.
+
+Speed (Venox, R = 50 m, V = 20 m/s, dt = 0.5 ms, settled at 20.5 s): about 21× real time in the
+step loop, 42,000 steps per wall second (this machine, one core; the tyre law through
+``cornering.tyre.tyre_forces_float``, or its private float implementations when that is
+absent). Per step: stepSimulation ~6 µs, the two tyres ~6 µs, getLinkStates/getJointStates
+~4.6 µs, the four external loads and the motor call ~2.8 µs, the controller ~0.9 µs, the
+history sample every 20 steps ~1.5 µs a step.
+
 The controller (:mod:`cornering.controller`) applies only a steering torque (a joint torque on
 ``steer``, equal and opposite on fork and rear frame) and a rear drive torque (a joint torque on
 ``rear_axle``). The run stops when :mod:`cornering.settle` says it has settled, capsized or
@@ -557,8 +588,11 @@ class _Engine:
                             for n in self.movable})
 
     def restore(self, state: dict) -> None:
-        """Set the state of :meth:`capture` (also across a change of the base link's CoM, e.g.
-        with or without a separate rider: the CoM velocity is moved to the new CoM)."""
+        """Set the state of :meth:`capture`.
+
+        Also across a change of the base link's CoM (with or without a separate rider): the CoM
+        velocity is then moved to the new CoM.
+        """
         c, body = self.client, self.body
         if set(state["joints"]) != set(self.movable):
             raise ValueError(f"resume: the earlier run's joints {sorted(state['joints'])} are "
@@ -929,9 +963,11 @@ _TRAIL, _TWIST, _FLOATS = tyre_law._trail_impl, tyre_law._twisting_impl, tyre_la
 
 
 def _tyre_forces_private(p, slip, camber, load, kappa):
-    """F_x, F_y (with F_x in the friction ellipse) and M_z of :mod:`cornering.tyre`, floats only
-    (its private float implementations: the public functions' type dispatch costs ~0.3 µs a
-    call). Used when ``cornering.tyre.tyre_forces_float`` is not available."""
+    """F_x, F_y (with F_x in the friction ellipse) and M_z of :mod:`cornering.tyre`, floats only.
+
+    Its private float implementations (the public functions' type dispatch costs ~0.3 µs a
+    call); used when ``cornering.tyre.tyre_forces_float`` is not available.
+    """
     fx = _LONG(p, kappa, load, _FLOATS)
     fy = _LAT(p, slip, camber, load, fx, _FLOATS)
     return fx, fy, -_TRAIL(p, slip, _FLOATS) * fy + _TWIST(p, camber, load, _FLOATS)
@@ -1020,14 +1056,15 @@ _UP = (0.0, 0.0, 1.0)
 
 
 def _tyre_flat(ls, spin, k, z0):
-    """:func:`_tyre` on the horizontal plane z = ``z0``, with the torus contact inlined.
+    """:func:`_tyre` on the horizontal plane z = ``z0``, written out for n = (0, 0, 1).
 
-    With n = (0, 0, 1) the contact geometry of :func:`cornering.contact.torus_contact_scalar`
-    reduces to: heading f = (a_y, −a_x, 0)/h, lateral l = (a_x, a_y, 0)/h with
-    h = |a × n| = sqrt(a_x² + a_y²), camber γ = asin(−a_z), P = c + ρ u − t n with
-    u = −(n − a_z a)/h, so that P_z = c_z − ρ h − t (test_sim checks it against the general path).
+    The contact geometry of :func:`cornering.contact.torus_contact_scalar` reduces to: heading
+    f = (a_y, −a_x, 0)/h, lateral l = (a_x, a_y, 0)/h with h = |a × n| = sqrt(a_x² + a_y²),
+    camber γ = asin(−a_z), P = c + ρ u − t n with u = −(n − a_z a)/h, so that
+    P_z = c_z − ρ h − t; the rest is :func:`_tyre_loads` with every n_x, n_y, f_z, l_z term
+    dropped (test_sim checks it against the general path).
     """
-    rho, t = k[0], k[1]
+    rho, t, kz, cz, p, f_rr = k
     c = ls[0]
     x, y, z, w = ls[5]
     ax = 2.0 * (x * y - z * w)
@@ -1035,13 +1072,40 @@ def _tyre_flat(ls, spin, k, z0):
     az = 2.0 * (y * z + x * w)
     h = math.sqrt(ax * ax + ay * ay)
     ih = 1.0 / h
-    s = rho * ih
-    P = (c[0] + s * az * ax, c[1] + s * az * ay, c[2] - rho * h - t)
-    f = (ay * ih, -ax * ih, 0.0)
-    lat = (ax * ih, ay * ih, 0.0)
+    fx_, fy_ = ay * ih, -ax * ih              # forward f; lateral l = (−f_y, f_x, 0)
+    s = rho * ih * az
+    # patch point on the plane (the contact point P moved up by the penetration)
+    rx, ry = s * ax, s * ay                   # patch − centre
+    pen = z0 - (c[2] - rho * h - t)
+    rz = z0 - c[2]
+    v = ls[6]
+    om = ls[7]
+    wx, wy, wz = om[0] - spin * ax, om[1] - spin * ay, om[2] - spin * az
+    vpx = v[0] + wy * rz - wz * ry
+    vpy = v[1] + wz * rx - wx * rz
+    vpz = v[2] + wx * ry - wy * rx
+    vf = vpx * fx_ + vpy * fy_
+    vl = vpy * fx_ - vpx * fy_
+    if pen > 0.0:
+        load = kz * pen - cz * vpz
+        if load < 0.0:
+            load = 0.0
+    else:
+        load = 0.0
+    axr_f = (ay * rz - az * ry) * fx_ + (az * rx - ax * rz) * fy_
+    kappa = -(vf + spin * axr_f) / (vf if vf > KAPPA_SPEED_FLOOR else
+                                    (-vf if -vf > KAPPA_SPEED_FLOOR else KAPPA_SPEED_FLOOR))
+    slip = math.atan2(-vl, vf)
     gamma = math.asin(-az if -1.0 <= az <= 1.0 else (-1.0 if az > 0.0 else 1.0))
-    return _tyre_loads(c, (ax, ay, az), ls[6], ls[7], spin, P, _UP, f, lat, gamma,
-                       z0 - P[2], k)
+    fxl, fyl, mz = _tyre_forces(p, slip, gamma, load, kappa)
+    m_rr = f_rr * load * (-axr_f if axr_f < 0.0 else axr_f)
+    if -SPIN_SIGN_RATE < spin < SPIN_SIGN_RATE:
+        m_rr *= spin / SPIN_SIGN_RATE
+    elif spin < 0.0:
+        m_rr = -m_rr
+    return ((fxl * fx_ - fyl * fy_, fxl * fy_ + fyl * fx_, load),
+            (c[0] + rx, c[1] + ry, z0), (-m_rr * ax, -m_rr * ay, mz - m_rr * az),
+            (vpx, vpy, vpz), (ax, ay, az), (fx_, fy_, 0.0), load, fxl, fyl, slip, gamma)
 
 
 def _tyres_flat(lf, sf, kf, lr, sr, kr, z0):
