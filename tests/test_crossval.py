@@ -7,6 +7,7 @@ tolerances of cornering.compare.TOLERANCES (and any override in the scenario fil
 
 import pytest
 
+
 from cornering.scenario import load_scenarios, scenario_files
 from cornering.validate import run_scenario
 
@@ -25,7 +26,23 @@ def test_the_set_covers_every_seed_bike_and_both_directions():
 def test_scenario_agrees_with_solver(sc):
     o = run_scenario(sc)
     assert o.settled, o.reason
-    assert o.estimate == "extrapolated"
+    assert o.estimate in ("dt/2", "extrapolated")
     failing = [f"{c.quantity}: sim {c.sim:.6g} solver {c.solver:.6g} error {c.error:+.3g} "
                f"allowed {c.allowed:.3g}" for c in o.checks if not c.passed]
     assert not failing, "; ".join(failing)
+
+
+def test_best_estimate_rule():
+    from cornering.api import solve
+    from cornering.compare import TOLERANCES, solver_state
+    from cornering.validate import best_estimate
+    a = solver_state(solve("venox", 50.0, 15.0))
+    fine = dict(a)
+    coarse = dict(a)
+    coarse["roll"] = a["roll"] + 0.05 * TOLERANCES["roll"].limit(a["roll"])
+    state, how = best_estimate(coarse, fine, solve("venox", 50.0, 15.0))
+    assert how == "dt/2" and state["roll"] == fine["roll"]
+    coarse["roll"] = a["roll"] + 0.5 * TOLERANCES["roll"].limit(a["roll"])
+    state, how = best_estimate(coarse, fine, solve("venox", 50.0, 15.0))
+    assert how == "extrapolated"
+    assert state["roll"] == pytest.approx(2 * fine["roll"] - coarse["roll"])

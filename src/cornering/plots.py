@@ -267,7 +267,8 @@ def validation_figures(rows: list, outdir) -> list:
                 continue
             xs.append(r["solver_lateral_accel_mps2"])
             ys.append(err / tol)
-        ax.scatter(xs, ys, marker=markers[i % len(markers)], s=26, label=name)
+        ax.scatter(xs, ys, marker=markers[i % len(markers)], s=26, label=name,
+                   color=plt.get_cmap("tab20")(i / max(len(names) - 1, 1)))
     ax.axhspan(-1, 1, color="tab:green", alpha=0.08)
     ax.axhline(1, color="k", lw=0.8, ls="--")
     ax.axhline(-1, color="k", lw=0.8, ls="--")

@@ -2,10 +2,16 @@
 
 For every scenario the simulation runs at its time step dt until it settles, then again at dt/2
 (starting from the first run's settled state, which is the simulation's own, never the
-solver's). pybullet's integrator leaves a bias first-order in dt (simulation-findings.md §5), so
-the best estimate of the continuous-time settled state is the Richardson extrapolation
-``2·X(dt/2) − X(dt)``; that estimate is what is compared with the solver. Both raw states are kept
-in the CSV and the report beside it.
+solver's). The best estimate of the continuous-time settled state is then:
+
+* ``dt/2``: the run at dt/2 itself, when halving the step changed no compared quantity by more
+  than a tenth of its tolerance (the step is small enough);
+* ``extrapolated``: otherwise the Richardson extrapolation ``2·X(dt/2) − X(dt)``, which removes a
+  bias first-order in dt (simulation-findings.md §5).
+
+Extrapolating when there is no bias left would only double the runs' settling noise, hence the
+rule. That estimate is compared with the solver; both raw states are kept in the CSV and the
+report beside it.
 
 The solver is given the simulation's radial tyre stiffness (its crowns compress by N/k, as the
 simulation's spring does: simulation-findings.md §4), so both sides model the same tyre; the
@@ -21,7 +27,10 @@ from dataclasses import dataclass, field
 from .compare import COMPARED, TOLERANCES, compare_states, solver_state
 from .scenario import Scenario
 
-ESTIMATES = ("extrapolated", "raw")
+ESTIMATES = ("dt/2", "extrapolated", "raw")
+#: Halving dt must change no quantity by more than this fraction of its tolerance for the run
+#: at dt/2 to count as converged in the time step.
+DT_CONVERGED_FRACTION = 0.1
 
 
 @dataclass
@@ -74,6 +83,25 @@ def extrapolate(coarse: dict, fine: dict) -> dict:
     return out
 
 
+def dt_converged(coarse: dict, fine: dict, analytic, tolerances: dict | None = None) -> bool:
+    """True when halving dt moved no compared quantity by more than a tenth of its tolerance."""
+    tol = dict(TOLERANCES)
+    tol.update(tolerances or {})
+    ref = solver_state(analytic)
+    for q in COMPARED:
+        a, b = coarse.get(q), fine.get(q)
+        if a is None or b is None or abs(b - a) > DT_CONVERGED_FRACTION * tol[q].limit(ref[q]):
+            return False
+    return True
+
+
+def best_estimate(coarse: dict, fine: dict, analytic, tolerances=None) -> tuple[dict, str]:
+    """The continuous-time estimate from runs at dt and dt/2, and how it was made."""
+    if dt_converged(coarse, fine, analytic, tolerances):
+        return dict(fine), "dt/2"
+    return extrapolate(coarse, fine), "extrapolated"
+
+
 def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Outcome:
     """Solve and simulate one scenario; never raises for a physics failure."""
     from . import api
@@ -103,7 +131,8 @@ def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Ou
                                 resume=run, **extra)
             out.run_half = half
             if half.settled:
-                out.state, out.estimate = extrapolate(run.state, half.state), "extrapolated"
+                out.state, out.estimate = best_estimate(run.state, half.state, analytic,
+                                                        sc.tolerances)
         out.checks = compare_states(out.state, solver_state(analytic), sc.tolerances)
     except (ValueError, KeyError) as exc:
         out.error = str(exc.args[0] if exc.args else exc)
@@ -175,10 +204,11 @@ def summary_markdown(outcomes: list, rows: list, total_wall: float) -> str:
     n_pass = sum(o.passed for o in outcomes)
     L = ["# Cross-validation report", "",
          f"{n_pass}/{len(outcomes)} scenarios pass; total wall time {total_wall:.0f} s.", "",
-         "Compared: the simulation's best estimate of the continuous-time settled state "
-         "(Richardson extrapolation 2·X(dt/2) − X(dt) where both runs settled) against the "
-         "solver. Tolerance per quantity: absolute + relative part of the solver value "
-         "(`cornering.compare.TOLERANCES`).", "",
+         "Compared: the simulation's best estimate of the continuous-time settled state against "
+         "the solver (with the simulation's radial tyre stiffness). The estimate is the run at "
+         "dt/2 when halving dt changed no quantity by more than a tenth of its tolerance, else "
+         "the Richardson extrapolation 2·X(dt/2) − X(dt). Tolerance per quantity: absolute + "
+         "relative part of the solver value (`cornering.compare.TOLERANCES`).", "",
          "| scenario | bike | turn | R [m] | V [m/s] | roll [deg] | settled | estimate | "
          "failing quantities | wall [s] |",
          "|---|---|---|---|---|---|---|---|---|---|"]
