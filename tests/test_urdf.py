@@ -74,11 +74,8 @@ def captured_stdout():
 
 
 def _quat_matrix(q) -> np.ndarray:
-    x, y, z, w = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    """Rotation matrix of a pybullet quaternion, by pybullet itself (independent of our code)."""
+    return np.array(pybullet.getMatrixFromQuaternion(q)).reshape(3, 3)
 
 
 @pytest.fixture(scope="module")

@@ -3,6 +3,6 @@
 Depends on :mod:`cornering.params` only; never imports pybullet.
 """
 
-from .generate import JOINT_NAMES, LINK_NAMES, build_urdf, write_urdf
+from .generate import JOINT_NAMES, LINK_NAMES, ROTORS, build_urdf, urdf_links, write_urdf
 
-__all__ = ["build_urdf", "write_urdf", "LINK_NAMES", "JOINT_NAMES"]
+__all__ = ["build_urdf", "write_urdf", "urdf_links", "LINK_NAMES", "JOINT_NAMES", "ROTORS"]

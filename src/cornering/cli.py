@@ -24,16 +24,27 @@ class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
 
 
-def _positive(kind: str, unit: str):
+def _number(kind: str, unit: str, positive: bool):
+    """An argparse type: a finite number, positive if asked, with a message naming the option."""
     def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{kind} must be a number of {unit}, got {text!r}")
-        if not math.isfinite(v) or v <= 0:
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{kind} must be finite, got {text}")
+        if positive and v <= 0:
             raise argparse.ArgumentTypeError(f"{kind} must be positive ({unit}), got {text}")
         return v
     return parse
+
+
+def _positive(kind: str, unit: str):
+    return _number(kind, unit, positive=True)
+
+
+def _finite(kind: str, unit: str):
+    return _number(kind, unit, positive=False)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -79,18 +90,6 @@ def _turn_args(p, roll=True):
         p.add_argument("--speed", type=_positive("speed", "m/s"), required=True,
                        help="speed of the rear contact point [m/s]")
     p.add_argument("--right", action="store_true", help="right turn (default left)")
-
-
-def _finite(kind: str, unit: str):
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{kind} must be a number of {unit}, got {text!r}")
-        if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"{kind} must be finite, got {text}")
-        return v
-    return parse
 
 
 def _variant_args(p):

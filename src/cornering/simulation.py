@@ -95,7 +95,7 @@ from .params import Bike
 from .settle import WATCHED, SettleThresholds, check_failure, check_settled, window_stats
 from .surface import contact_on_surface
 
-from urdf_gen.generate import ROTORS, urdf_links
+from urdf_gen import ROTORS, urdf_links
 
 __all__ = ["SimConfig", "SimResult", "FlatSurface", "Surface", "simulate_turn",
            "render_snapshot", "free_flight", "MAX_DT", "STATE_KEYS"]
