@@ -134,6 +134,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bike(s)
     _turn_args(s)
     _variant_args(s)
+    s.add_argument("--tyre-stiffness", type=_positive("tyre stiffness", "N/m"), default=None,
+                   metavar="N_PER_M", help="radially compliant tyres (the simulation uses 2e6); "
+                   "default rigid")
     s.add_argument("--json", action="store_true", help="print one JSON object")
 
     s = sub.add_parser("map", help="steady-state cornering maps over radius × speed")
@@ -219,7 +222,8 @@ def cmd_solve(args) -> int:
     turn = "right" if args.right else "left"
     posture, motors, bank = _variants(args)
     res = api.solve(bike, args.radius, speed=args.speed, roll_deg=args.roll, turn=turn,
-                    bank_deg=bank, posture=posture, hub_motor=motors)
+                    bank_deg=bank, posture=posture, hub_motor=motors,
+                    tyre_stiffness=args.tyre_stiffness)
     if args.json:
         from .report import steady_record, to_json
         print(to_json(steady_record(res)))
