@@ -1,8 +1,9 @@
 """The cross-validation set: every scenario in scenarios/ settles and agrees with the solver.
 
-Each scenario runs at its dt and at dt/2 (resumed from the first run's settled state); the
-Richardson estimate 2·X(dt/2) − X(dt) is compared with the solver quantity by quantity, with the
-tolerances of cornering.compare.TOLERANCES (and any override in the scenario file).
+Each scenario runs at its dt until settled, then continues from that state at dt and at dt/2 over
+the same stretch of time; the best estimate (the dt/2 run when the step is converged, else the
+Richardson extrapolation) is compared with the solver quantity by quantity, with the tolerances
+of cornering.compare.TOLERANCES (and any override in the scenario file).
 """
 
 import pytest

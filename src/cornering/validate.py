@@ -1,8 +1,10 @@
 """Cross-validation: run scenarios in the simulation and the solver, compare, report.
 
-For every scenario the simulation runs at its time step dt until it settles, then again at dt/2
-(starting from the first run's settled state, which is the simulation's own, never the
-solver's). The best estimate of the continuous-time settled state is then:
+For every scenario the simulation runs at its time step dt until it settles. From that settled
+state (the simulation's own, never the solver's) two continuations run side by side over the
+same stretch of simulated time, one at dt and one at dt/2, so that their difference is the
+effect of the time step alone and not of a slow settling tail. The best estimate of the
+continuous-time settled state is then:
 
 * ``dt/2``: the run at dt/2 itself, when halving the step changed no compared quantity by more
   than a tenth of its tolerance (the step is small enough);
@@ -41,8 +43,9 @@ class Outcome:
     bike: object = None
     analytic: object = None     # solver with the simulation's radial tyre stiffness
     rigid: object = None        # solver with rigid tyres, for the record
-    run: object = None          # at dt
-    run_half: object = None     # at dt/2
+    run: object = None          # at dt, from the start until settled
+    run_cont: object = None     # at dt, continued from ``run``
+    run_half: object = None     # at dt/2, continued from ``run``
     state: dict = field(default_factory=dict)   # best estimate (SI)
     estimate: str = "raw"
     checks: list = field(default_factory=list)
@@ -52,8 +55,8 @@ class Outcome:
     @property
     def settled(self) -> bool:
         """Both runs settled."""
-        return bool(self.run and self.run.settled and (self.run_half is None
-                                                       or self.run_half.settled))
+        return bool(self.run and self.run.settled
+                    and all(r is None or r.settled for r in (self.run_cont, self.run_half)))
 
     @property
     def passed(self) -> bool:
@@ -65,7 +68,7 @@ class Outcome:
         """Why it did not pass, or 'settled'."""
         if self.error:
             return self.error
-        for r in (self.run, self.run_half):
+        for r in (self.run, self.run_cont, self.run_half):
             if r is not None and not r.settled:
                 return f"{r.reason}: {r.detail}"
         return "settled"
@@ -126,12 +129,12 @@ def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Ou
         out.run = run
         out.state, out.estimate = dict(run.state or {}), "raw"
         if run.settled and extrapolate_dt:
-            half = api.simulate(bike, sc.radius, analytic.speed, turn=sc.turn, dt=sc.dt / 2,
-                                duration=sc.duration, init=sc.init, progress=progress,
-                                resume=run, **extra)
-            out.run_half = half
-            if half.settled:
-                out.state, out.estimate = best_estimate(run.state, half.state, analytic,
+            cont, half = (api.simulate(bike, sc.radius, analytic.speed, turn=sc.turn, dt=step,
+                                       duration=sc.duration, init=sc.init, progress=progress,
+                                       resume=run, **extra) for step in (sc.dt, sc.dt / 2))
+            out.run_cont, out.run_half = cont, half
+            if cont.settled and half.settled:
+                out.state, out.estimate = best_estimate(cont.state, half.state, analytic,
                                                         sc.tolerances)
         out.checks = compare_states(out.state, solver_state(analytic), sc.tolerances)
     except (ValueError, KeyError) as exc:
@@ -167,7 +170,7 @@ def outcome_row(o: Outcome) -> dict:
     for key, name, f, _ in QUANTITIES:
         v = getattr(o.rigid, key) if o.rigid is not None and o.rigid.ok else None
         row[f"solver_rigid_{name}"] = None if v is None else v * f
-    for tag, r in (("dt", o.run), ("half_dt", o.run_half)):
+    for tag, r in (("dt", o.run_cont or o.run), ("half_dt", o.run_half)):
         st = (r.state or {}) if r is not None else {}
         for key, name, f, _ in QUANTITIES:
             v = st.get(key)
