@@ -518,3 +518,16 @@ def test_float_entry_point_equals_public_functions():
         assert fx == longitudinal_force(p, kappa, load)
         assert fy == lateral_force(p, slip, camber, load, fx)
         assert mz == normal_moment(p, slip, camber, load, fy)
+
+
+def test_longitudinal_slip_inverts_longitudinal_force():
+    import numpy as np
+    from cornering.tyre import longitudinal_force, longitudinal_slip, seed_rear
+    p = seed_rear(1400.0)
+    kappa = np.linspace(-0.04, 0.04, 81)
+    for load in (300.0, 1400.0):
+        fx = longitudinal_force(p, kappa, load)
+        assert np.allclose(longitudinal_slip(p, fx, load), kappa, atol=1e-12)
+    # small slip: about F/(C_kappa N)
+    assert longitudinal_slip(p, 150.0, 1490.0) == pytest.approx(150.0 / (20.0 * 1490.0),
+                                                                rel=5e-3)

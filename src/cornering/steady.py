@@ -238,9 +238,15 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
 
     rc, fc = k["rc"], k["fc"]
     v_rc, v_fc = vel(rc.point), vel(fc.point)
-    # spin rates from rolling without longitudinal slip: (v_P + ω_s a × (P - c))·f = 0
-    spin_r = _dot(v_rc, rc.forward) / -_dot(_cross(k["a_r"], rc.point - k["c_rw"]), rc.forward)
-    spin_f = _dot(v_fc, fc.forward) / -_dot(_cross(k["a_f"], fc.point - k["c_fw"]), fc.forward)
+    # spin rates from rolling, (v_P + ω_s a × (P - c))·f = κ |v_P·f|, with the longitudinal slip
+    # κ that the tyre's longitudinal law needs for the longitudinal force (the drive force at the
+    # rear, the spin-balance force at the front)
+    kappa_r = tl.longitudinal_slip(vd.tyre_r, sr, nr)
+    kappa_f = tl.longitudinal_slip(vd.tyre_f, sf, nf)
+    spin_r = (_dot(v_rc, rc.forward) * (1.0 + kappa_r)
+              / -_dot(_cross(k["a_r"], rc.point - k["c_rw"]), rc.forward))
+    spin_f = (_dot(v_fc, fc.forward) * (1.0 + kappa_f)
+              / -_dot(_cross(k["a_f"], fc.point - k["c_fw"]), fc.forward))
 
     tr = _tyre(vd.tyre_r, rc, v_rc, nr, sr)
     tf = _tyre(vd.tyre_f, fc, v_fc, nf, sf)

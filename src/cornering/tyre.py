@@ -306,9 +306,9 @@ def tyre_params_from_mapping(mapping: Mapping[str, Any],
 # --------------------------------------------------------------------------------------------------
 
 _FLOAT = SimpleNamespace(sin=math.sin, atan=math.atan, sqrt=math.sqrt, abs=abs,
-                         maximum=max, minimum=min)
+                         maximum=max, minimum=min, tan=math.tan, asin=math.asin)
 _NUMPY = SimpleNamespace(sin=np.sin, atan=np.arctan, sqrt=np.sqrt, abs=np.abs,
-                         maximum=np.maximum, minimum=np.minimum)
+                         maximum=np.maximum, minimum=np.minimum, tan=np.tan, asin=np.arcsin)
 
 _SCALAR_TYPES = (float, int)
 
@@ -599,6 +599,38 @@ def longitudinal_force(p: TyreParams, kappa, load):
     if _all_scalars(kappa, load):
         return _longitudinal_impl(p, kappa, load, _FLOAT)
     return _longitudinal_impl(p, *_arrays(kappa, load), _NUMPY)
+
+
+def _longitudinal_slip_impl(p: TyreParams, fx, load, m):
+    dx = m.maximum(p.long_peak * m.maximum(load * 1.0, 0.0), _D0_FLOOR_N)
+    bx = p.long_stiffness / (p.long_shape_c * p.long_peak)
+    q = m.minimum(m.maximum(fx / dx, -1.0), 1.0)
+    return m.tan(m.asin(q) / p.long_shape_c) / bx
+
+
+def longitudinal_slip(p: TyreParams, fx, load):
+    """Longitudinal slip κ that gives the force ``fx``: the inverse of :func:`longitudinal_force`.
+
+    Valid on the rising branch (|κ| below the force peak); |F_x| beyond the peak D_x gives the
+    slip at the peak.
+
+    Parameters
+    ----------
+    p : TyreParams
+        Tyre parameters.
+    fx : float or array_like
+        Longitudinal force F_x [N], positive forward.
+    load : float or array_like
+        Normal load N [N].
+
+    Returns
+    -------
+    float or ndarray
+        κ (dimensionless), positive when driving.
+    """
+    if _all_scalars(fx, load):
+        return _longitudinal_slip_impl(p, fx, load, _FLOAT)
+    return _longitudinal_slip_impl(p, *_arrays(fx, load), _NUMPY)
 
 
 def rolling_resistance_moment(p: TyreParams, load, rolling_radius):
