@@ -22,6 +22,7 @@ import math
 import os
 import re
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -341,25 +342,25 @@ class Bike:
     assumptions: dict = field(default_factory=dict)
 
     # ---- assemblies, as built ------------------------------------------------------------
-    @property
+    @cached_property
     def front(self) -> RigidBody:
         """Front assembly as built: fork and front wheel (and a geared hub-motor rotor)."""
         return combine("front", [self.fork, self.front_wheel.body("front_wheel")]
                        + _rotor(self.front_wheel, "front_rotor"))
 
-    @property
+    @cached_property
     def rear_body(self) -> RigidBody:
         """Rear frame with the rider, as one body (wheel excluded)."""
         parts = [self.rear_frame] + ([self.rider.body] if self.rider else [])
         return combine("rear_body", parts)
 
-    @property
+    @cached_property
     def rear(self) -> RigidBody:
         """Rear assembly as built: rear frame, rider and rear wheel (and a geared rotor)."""
         return combine("rear", [self.rear_body, self.rear_wheel.body("rear_wheel")]
                        + _rotor(self.rear_wheel, "rear_rotor"))
 
-    @property
+    @cached_property
     def total(self) -> RigidBody:
         """The whole vehicle as one body."""
         return combine("total", [self.front, self.rear])
@@ -402,7 +403,7 @@ class Bike:
         """Mechanical trail on the ground, a_n / cos ε [m]."""
         return self.normal_trail / math.cos(self.caster)
 
-    @property
+    @cached_property
     def static_loads(self) -> tuple[float, float]:
         """Static normal loads (front, rear) upright on flat ground [N]."""
         return static_loads(self.total, self.wheelbase, self.gravity)
