@@ -387,10 +387,13 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter
     if free_speed:
         scale[1] = 10.0
 
-    def F(zz, mask):
-        xx, VV = _unpack(zz, phi[mask] if free_speed else None,
-                         None if free_speed else V[mask], d[mask], free_speed)
-        r, _ = evaluate(vd, xx, R[mask], VV, d[mask], bank[mask])
+    def F(zz, mask, copies=1):
+        """Residuals of states ``zz`` for the turns ``mask`` (stacked ``copies`` times)."""
+        def sel(a):
+            return np.tile(a[mask], copies)
+        xx, VV = _unpack(zz, sel(phi) if free_speed else None,
+                         None if free_speed else sel(V), sel(d), free_speed)
+        r, _ = evaluate(vd, xx, sel(R), VV, sel(d), sel(bank))
         return r
 
     n = R.shape[0]
@@ -406,12 +409,13 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter
             break
         idx = np.nonzero(active)[0]
         za, ra = z[idx], res[idx]
+        # forward-difference Jacobian, all nine perturbed states in one batched evaluation
         h = 1e-7 * scale
-        J = np.empty((idx.size, N_UNKNOWNS, N_UNKNOWNS))
+        zp = np.tile(za, (N_UNKNOWNS, 1))
         for j in range(N_UNKNOWNS):
-            zp = za.copy()
-            zp[:, j] += h[j]
-            J[:, :, j] = (F(zp, active) - ra) / h[j]
+            zp[j * idx.size:(j + 1) * idx.size, j] += h[j]
+        rp = F(zp, active, copies=N_UNKNOWNS).reshape(N_UNKNOWNS, idx.size, N_UNKNOWNS)
+        J = np.transpose((rp - ra[None]) / h[:, None, None], (1, 2, 0))
         try:
             step = np.linalg.solve(J, -ra[..., None])[..., 0]
         except np.linalg.LinAlgError:
