@@ -85,15 +85,14 @@ def bench_sim():
     del body
 
     cfg = SimConfig(duration=6.0, settle_window=2.0)
-    t0 = time.perf_counter()
     run = simulate_turn(bike, 50.0, 20.0, config=cfg)
-    wall = time.perf_counter() - t0
-    steps = run.sim_time / cfg.dt
-    per_step = wall / steps
+    rtf = run.diagnostics["realtime_factor"]          # step loop only
+    per_step = cfg.dt / rtf
     print(f"bare pybullet step (Venox URDF, dt 0.5 ms): {t_bare * 1e6:.1f} us "
           f"= {0.0005 / t_bare:.0f}x real time")
     print(f"full simulation step (tyres, controller, logging): {per_step * 1e6:.1f} us "
-          f"= {run.sim_time / wall:.1f}x real time")
+          f"= {rtf:.1f}x real time in the step loop, "
+          f"{run.diagnostics['realtime_factor_overall']:.1f}x with set-up")
     print(f"  overhead of our per-step code over the bare engine: {per_step / t_bare:.1f}x")
     full = simulate_turn(bike, 50.0, 20.0)
     print(f"Venox R = 50 m, V = 20 m/s from the simple guess: {full.reason} after "
