@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -334,6 +335,10 @@ def cmd_simulate(args) -> int:
     turn = "right" if args.right else "left"
     posture, motors, bank = _variants(args)
     bike = api.prepare(bike, turn, posture, motors)
+    if args.gui and sys.platform.startswith("linux") and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise CliError("--gui needs a display and none is set (DISPLAY is empty); run without "
+                       "--gui, or under a virtual display such as xvfb-run")
     if args.dt > 0.0005:
         raise CliError(f"--dt {args.dt:g} s is too large: at most 0.0005 s (pybullet's explicit "
                        "gyroscopic term gains energy with fast-spinning wheels above that)")
