@@ -164,3 +164,33 @@ def test_simulate_json_csv_plot_and_time_limit(tmp_path):
     assert header == settled_columns()
     assert plot.stat().st_size > 10000
     assert hist.read_text().startswith("t_s,")
+
+
+def test_validate_writes_csv_and_report(tmp_path):
+    exe = Path(sys.executable).with_name("cornering")
+    csv_path, rep = tmp_path / "v.csv", tmp_path / "rep"
+    proc = subprocess.run([str(exe), "validate", "scenarios/whipple.yaml", "--only", "r40",
+                           "--csv", str(csv_path), "--report", str(rep)],
+                          capture_output=True, text=True, cwd=Path(__file__).parents[1])
+    assert proc.returncode == 0, proc.stderr
+    assert "[1/1] whipple-r40-v10" in proc.stderr and "1/1 scenarios pass" in proc.stdout
+    from cornering.validate import settled_columns
+    lines = csv_path.read_text().splitlines()
+    assert lines[0].split(",") == settled_columns() and len(lines) == 2
+    assert {"summary.md", "sim_vs_solver.png", "error_vs_lateral_accel.png"} <= {
+        p.name for p in rep.iterdir()}
+
+
+def test_validate_reports_a_run_that_cannot_settle(tmp_path):
+    f = tmp_path / "short.yaml"
+    f.write_text("schema: cornering-scenarios/1\nscenarios:\n"
+                 "  - {name: too-short, bike: venox, radius_m: 50, speed_mps: 15, "
+                 "duration_s: 2}\n")
+    exe = Path(sys.executable).with_name("cornering")
+    proc = subprocess.run([str(exe), "validate", str(f)], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert "FAIL too-short: time limit" in proc.stdout
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("schema: cornering-scenarios/1\nscenarios:\n  - {name: x, bike: venox}\n")
+    proc = subprocess.run([str(exe), "validate", str(bad)], capture_output=True, text=True)
+    assert proc.returncode == 2 and "scenarios[0].radius_m: missing key" in proc.stderr
