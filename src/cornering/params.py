@@ -619,7 +619,6 @@ def load_bike_file(path) -> Bike:
     rider_mass = rider.body.mass if (rider and rear_includes_rider) else 0.0
     caps = {"front": mf, "rear": mr - rider_mass}
     centres = {"front": front_centre, "rear": rear_centre}
-    static_guess = static_loads(combine("t", [printed_front, printed_rear]), wheelbase)
     wheels = {}
     for i, side in enumerate(("front", "rear")):
         ws, radius, rho, spin = wheel_geo[side]
@@ -686,7 +685,6 @@ def load_bike_file(path) -> Bike:
     if nf <= 0 or nr <= 0:
         raise ModelError(path, "rear_assembly.com", f"the total CoM (x = {total.com[0]:.3f} m) "
                          f"lies outside the wheelbase: static loads {nf:.1f} N / {nr:.1f} N")
-    del static_guess
     front_wheel = wheel_obj("front", nf)
     rear_wheel = wheel_obj("rear", nr)
 

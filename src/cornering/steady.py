@@ -33,7 +33,7 @@ turn centre is at (0, d·R, 0).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -589,10 +589,6 @@ def _feasibility(vd: VehicleData, x, details, i, d):
     return True, None
 
 
-def _roll_limit_text(phi):
-    return f"roll {math.degrees(phi):.1f} deg is beyond the tyre crown's reach"
-
-
 def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, warnings=(),
             bank=0.0):
     x = x_full[:, :N_UNKNOWNS]
@@ -726,17 +722,12 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
         vmax = max_feasible_speed(bike, radius, turn, v_hint=v_target, vd=vd, bank=bank) \
             if find_limit else None
         if limit is None:
-            limit = _diagnose(bike, vd, radius, turn, vmax, v_target, bank)
-        out = _replace(out, limit=limit, max_feasible_speed=vmax)
+            limit = _diagnose(vd, radius, turn, vmax, bank)
+        out = replace(out, limit=limit, max_feasible_speed=vmax)
     return out
 
 
-def _replace(res: SteadyResult, **kw) -> SteadyResult:
-    from dataclasses import replace
-    return replace(res, **kw)
-
-
-def _feasible_at(bike, vd, radius, V, turn, x0=None, bank=0.0):
+def _feasible_at(vd, radius, V, turn, x0=None, bank=0.0):
     R = np.array([float(radius)])
     d = np.array([_direction(turn)])
     b = newton(vd, R, d, V=np.array([float(V)]), x0=x0, bank=bank)
@@ -756,7 +747,7 @@ def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: fl
     """
     vd = vd or VehicleData.from_bike(bike)
     v = min(0.3 * math.sqrt(bike.gravity * radius), v_hint)
-    ok, x, _ = _feasible_at(bike, vd, radius, v, turn, bank=bank)
+    ok, x, _ = _feasible_at(vd, radius, v, turn, bank=bank)
     if not ok:
         return None
     lo, x_lo = v, x
@@ -766,14 +757,14 @@ def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: fl
         v_next = lo * step
         if v_next > 300:
             return lo
-        ok, x, _ = _feasible_at(bike, vd, radius, v_next, turn, x0=x_lo, bank=bank)
+        ok, x, _ = _feasible_at(vd, radius, v_next, turn, x0=x_lo, bank=bank)
         if ok:
             lo, x_lo = v_next, x
         else:
             hi = v_next
     while (hi - lo) > rel_tol * lo:
         mid = 0.5 * (lo + hi)
-        ok, x, _ = _feasible_at(bike, vd, radius, mid, turn, x0=x_lo, bank=bank)
+        ok, x, _ = _feasible_at(vd, radius, mid, turn, x0=x_lo, bank=bank)
         if ok:
             lo, x_lo = mid, x
         else:
@@ -781,11 +772,11 @@ def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: fl
     return lo
 
 
-def _diagnose(bike, vd, radius, turn, vmax, v_target, bank=0.0):
+def _diagnose(vd, radius, turn, vmax, bank=0.0):
     """Name the limit when Newton found no solution: look just below the largest feasible speed."""
     if vmax is None:
         return "no steady turn exists even at low speed"
-    ok, x, _ = _feasible_at(bike, vd, radius, vmax, turn, bank=bank)
+    ok, x, _ = _feasible_at(vd, radius, vmax, turn, bank=bank)
     R = np.array([float(radius)])
     d = np.array([_direction(turn)])
     _, det = evaluate(vd, x, R, np.array([vmax]), d, bank)
