@@ -30,15 +30,20 @@ def load_bike(name_or_path) -> _params.Bike:
     return _params.load_bike(name_or_path)
 
 
-def prepare(bike, turn: str = "left", posture=None, hub_motor=None) -> _params.Bike:
+def prepare(bike, turn: str = "left", posture=None, hub_motor=None,
+            tyre: str | None = None) -> _params.Bike:
     """The bike as ridden in this turn: by name or object, with posture and hub motor applied.
 
     ``posture`` is a :class:`cornering.variants.Posture` (into-turn signs, mirrored for a right
-    turn); ``hub_motor`` a :class:`cornering.variants.HubMotor` or a list of them.
+    turn); ``hub_motor`` a :class:`cornering.variants.HubMotor` or a list of them; ``tyre`` a
+    tyre model, ``"ideal"`` (rolling without slip) or ``"magic-formula"`` (default: the model
+    file's).
     """
     from .variants import with_hub_motor, with_posture
     if not isinstance(bike, _params.Bike):
         bike = load_bike(bike)
+    if tyre is not None:
+        bike = _params.with_tyre_model(bike, tyre)
     motors = hub_motor if isinstance(hub_motor, (list, tuple)) else [hub_motor]
     for m in motors:
         bike = with_hub_motor(bike, m)
@@ -47,14 +52,16 @@ def prepare(bike, turn: str = "left", posture=None, hub_motor=None) -> _params.B
 
 def solve(bike, radius: float, speed: float | None = None, roll_deg: float | None = None,
           turn: str = "left", roll: float | None = None, bank_deg: float = 0.0,
-          posture=None, hub_motor=None, tyre_stiffness: float | None = None) -> SteadyResult:
+          posture=None, hub_motor=None, tyre_stiffness: float | None = None,
+          tyre: str | None = None) -> SteadyResult:
     """Solve one steady turn: radius [m] and either speed [m/s] or roll (``roll_deg`` or rad).
 
     ``bike`` may be a :class:`Bike` or a name; ``bank_deg`` inclines the road toward the turn
     centre; ``posture`` and ``hub_motor`` as in :func:`prepare`; ``tyre_stiffness`` [N/m] gives
-    radially compliant tyres (default rigid). See :func:`cornering.steady.solve_turn`.
+    radially compliant tyres (default rigid); ``tyre`` the tyre model as in :func:`prepare`.
+    See :func:`cornering.steady.solve_turn`.
     """
-    bike = prepare(bike, turn, posture, hub_motor)
+    bike = prepare(bike, turn, posture, hub_motor, tyre)
     if roll_deg is not None:
         roll = math.radians(roll_deg)
     return solve_turn(bike, float(radius), speed=None if speed is None else float(speed),
@@ -65,17 +72,18 @@ def solve(bike, radius: float, speed: float | None = None, roll_deg: float | Non
 def simulate(bike, radius: float, speed: float, turn: str = "left", dt: float = 0.0005,
              duration: float = 60.0, init: str = "guess", separate_rider: bool = False,
              gui: bool = False, progress=None, bank_deg: float = 0.0, posture=None,
-             hub_motor=None, **config):
+             hub_motor=None, tyre: str | None = None, **config):
     """Closed-loop pybullet run of a constant-radius turn; returns a ``SimResult``.
 
     ``bank_deg`` runs on a cone about the turn axis; ``posture`` and ``hub_motor`` as in
-    :func:`prepare` (a non-neutral posture makes the rider a separate link). The controller
-    never sees the solver's answer (unless ``init="analytic"`` is asked for, which only sets the
-    initial pose).
+    :func:`prepare` (a non-neutral posture makes the rider a separate link); ``tyre`` the tyre
+    model (ideal tyres run as very stiff Magic Formula tyres,
+    :func:`cornering.params.sim_counterpart`). The controller never sees the solver's answer
+    (unless ``init="analytic"`` is asked for, which only sets the initial pose).
     """
     from .simulation import SimConfig, simulate_turn
     from .surface import Cone
-    bike = prepare(bike, turn, posture, hub_motor)
+    bike = prepare(bike, turn, posture, hub_motor, tyre)
     if posture is not None and not posture.neutral:
         separate_rider = True
     if bank_deg:
@@ -94,11 +102,12 @@ def compare(run, analytic: SteadyResult, tolerances: dict | None = None) -> list
 
 
 def write_maps(bike, outdir, n_radius: int = 60, n_speed: int = 60, turn: str = "left",
-               progress=None, bank_deg: float = 0.0, posture=None, hub_motor=None) -> list:
+               progress=None, bank_deg: float = 0.0, posture=None, hub_motor=None,
+               tyre: str | None = None) -> list:
     """Compute the cornering maps and write ``map.csv`` and the PNG contour plots."""
     from .maps import compute_map
     from .plots import map_figures
-    bike = prepare(bike, turn, posture, hub_motor)
+    bike = prepare(bike, turn, posture, hub_motor, tyre)
     m = compute_map(bike, n_radius=n_radius, n_speed=n_speed, turn=turn, progress=progress,
                     bank=math.radians(bank_deg))
     outdir = Path(outdir)

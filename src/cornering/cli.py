@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from . import api
-from .params import ModelError, bike_registry
+from .params import TYRE_MODELS, ModelError, bike_registry, with_tyre_model
 
 DEG = 180.0 / math.pi
 EXIT_OK, EXIT_UNSETTLED, EXIT_USAGE = 0, 1, 2
@@ -75,7 +75,10 @@ def _load(args):
         raise CliError(f"give --bike NAME or --model-file PATH; known bikes: {_bike_names()}")
     if getattr(args, "model_file", None) and not Path(args.model_file).exists():
         raise CliError(f"model file not found: {args.model_file}")
-    return api.load_bike(src)
+    bike = api.load_bike(src)
+    if getattr(args, "tyre", None):
+        bike = with_tyre_model(bike, args.tyre)
+    return bike
 
 
 def _turn_args(p, roll=True):
@@ -106,6 +109,9 @@ def _variant_args(p):
                    help="road inclination toward the turn centre [deg]")
     g.add_argument("--hub-motor", action="append", default=[], metavar="SPEC",
                    help="WHEEL:MASS_KG:INERTIA_KGM2[:GEAR], e.g. rear:12:0.05 (repeatable)")
+    g.add_argument("--tyre", choices=TYRE_MODELS, default=None,
+                   help="tyre model: the seed's Magic Formula, or ideal tyres that roll without "
+                        "slip (default: the model file's)")
 
 
 def _variants(args):
@@ -287,6 +293,9 @@ def cmd_validate(args) -> int:
             s, posture=posture if not posture.neutral else s.posture,
             hub_motors=tuple(motors) or s.hub_motors, bank=math.radians(bank) or s.bank)
             for s in scenarios]
+    if args.tyre:
+        import dataclasses
+        scenarios = [dataclasses.replace(s, tyre=args.tyre) for s in scenarios]
     t0 = time.perf_counter()
     outcomes = []
     for i, sc in enumerate(scenarios, 1):

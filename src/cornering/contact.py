@@ -38,7 +38,18 @@ class Contact(NamedTuple):
 
 
 def _dot(a, b):
-    return np.sum(a * b, axis=-1)
+    return np.einsum("...i,...i->...", a, b)
+
+
+def _cross(a, b):
+    """Cross product along the last axis (np.cross is several times slower on small rows)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _unit(v):
+    return v / np.sqrt(_dot(v, v))[..., None]
 
 
 def torus_contact(centre, axis, rho, t, normal) -> Contact:
@@ -54,11 +65,10 @@ def torus_contact(centre, axis, rho, t, normal) -> Contact:
     centre, axis, normal = (np.asarray(v, dtype=float) for v in (centre, axis, normal))
     na = _dot(normal, axis)
     v = normal - na[..., None] * axis
-    u = -v / np.linalg.norm(v, axis=-1)[..., None]
+    u = -_unit(v)
     point = centre + np.asarray(rho)[..., None] * u - np.asarray(t)[..., None] * normal
-    f = np.cross(axis, normal)
-    f = f / np.linalg.norm(f, axis=-1)[..., None]
-    lat = np.cross(normal, f)
+    f = _unit(_cross(axis, normal))
+    lat = _cross(normal, f)
     camber = np.arcsin(np.clip(-na, -1.0, 1.0))
     return Contact(point, u, f, lat, camber, rho + t * np.cos(camber))
 

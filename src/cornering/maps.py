@@ -14,7 +14,7 @@ import numpy as np
 
 from . import tyre as tl
 from .params import Bike
-from .steady import N_UNKNOWNS, VehicleData, evaluate, newton, steering_ratio
+from .steady import N_UNKNOWNS, VehicleData, evaluate, newton, steering_ratios
 
 DEFAULT_RADII = (5.0, 300.0)        # m, as the thesis
 DEFAULT_SPEEDS = (1.0, 120.0 / 3.6)  # m/s, up to 120 km/h
@@ -55,51 +55,151 @@ class CorneringMap:
         return out
 
 
-def _feasible(vd: VehicleData, x, det):
+def _feasible(vd: VehicleData, x, det, d):
     """Vectorised: both tyres loaded, under the ellipse, and on the stable side of the peak."""
     ok = np.ones(x.shape[0], dtype=bool)
     for p, load, fx, slip, gam in ((vd.tyre_f, x[:, 4], x[:, 7], det["slip_f"], det["camber_f"]),
                                    (vd.tyre_r, x[:, 5], x[:, 6], det["slip_r"], det["camber_r"])):
         d0 = p.d4 * np.abs(load) / (1.0 + p.d7 * gam ** 2)
         ok &= (load > 0) & (np.abs(fx) < d0)
-        peak = tl.peak_slip(p, gam, np.maximum(load, 1e-9), np.clip(fx, -0.999 * d0, 0.999 * d0))
-        ok &= slip <= peak
+        peak = tl.peak_slip(p, d * gam, np.maximum(load, 1e-9),
+                            np.clip(fx, -0.999 * d0, 0.999 * d0))
+        ok &= d * slip <= peak
     return ok
 
 
-def _solve_points(vd, R, V, D, progress=None, bank=0.0):
-    """Solve a flat batch of turns; returns (Newton batch, details, feasible mask)."""
-    if progress:
-        progress(0, 1)
-    sol = newton(vd, R, D, V=V, bank=bank)
-    x = sol.x[:, :N_UNKNOWNS]
-    _, det = evaluate(vd, x, R, V, D, bank)
-    ok = sol.converged & _feasible(vd, x, det)
-    if progress:
-        progress(1, 1)
-    return sol, det, ok
+def grip_coefficient(vd: VehicleData) -> float:
+    """An upper bound on any tyre's in-road-plane force per unit normal load.
+
+    With the friction ellipse the tyre's horizontal force is at most D0 + S_V, i.e.
+    N·(d4/(1 + d7 γ²) + |d6| γ) (tyre.py), largest when F_x = 0; this is its maximum over camber
+    0–90°, for the grippier tyre, with 0.1 % added for the sampling.
+    """
+    gam = np.linspace(0.0, 0.5 * np.pi, 4001)
+    return 1.001 * max(float(np.max(p.d4 / (1.0 + p.d7 * gam ** 2) + abs(p.d6) * gam))
+                       for p in (vd.tyre_f, vd.tyre_r))
+
+
+def beyond_grip(vd: VehicleData, R, V, bank=0.0):
+    """Turns that no tyre can hold, whatever the attitude: a cheap certificate, no solve.
+
+    On a flat road the normal loads sum to m g and the CoM needs the horizontal force
+    m (V/R)² R_G, with R_G at least R minus the largest distance ``reach`` from the rear contact
+    to the CoM. No equilibrium exists when that force exceeds :func:`grip_coefficient` · m g.
+    Banked roads are not screened (all False).
+    """
+    R = np.asarray(R, dtype=float)
+    if np.any(bank):
+        return np.zeros(R.shape, dtype=bool)
+    r_rear = vd.rho_r + vd.t_r
+    reach = r_rear + max(float(np.linalg.norm(vd.c_r - vd.wc_r)),
+                         float(np.linalg.norm(vd.c_f - vd.axis_point)
+                               + np.linalg.norm(vd.axis_point - vd.wc_r)))
+    omega2 = (np.asarray(V, dtype=float) / R) ** 2
+    return omega2 * np.maximum(R - reach, 0.0) > grip_coefficient(vd) * vd.g
+
+
+def _solve_points(vd, R, V, D, bank=0.0, x0=None):
+    """Solve a flat batch of turns; returns (x (n, 9), details, converged, feasible).
+
+    Turns that :func:`beyond_grip` rules out are not solved (not converged, not feasible).
+    """
+    skip = beyond_grip(vd, R, V, bank)
+    n = R.size
+    x = np.full((n, N_UNKNOWNS), np.nan)
+    conv = np.zeros(n, dtype=bool)
+    solve = np.nonzero(~skip)[0]
+    if solve.size:
+        bank_s = bank[solve] if np.ndim(bank) else bank
+        sol = newton(vd, R[solve], D[solve], V=V[solve], bank=bank_s,
+                     x0=None if x0 is None else x0[solve])
+        x[solve] = sol.x[:, :N_UNKNOWNS]
+        conv[solve] = sol.converged
+    xs = np.where(np.isfinite(x), x, 0.0)
+    _, det = evaluate(vd, xs, R, V, D, bank)
+    ok = conv & _feasible(vd, xs, det, D)
+    return x, det, conv, ok
+
+
+def _side_utilisation(vd: VehicleData, x, det, d):
+    """Each tyre's lateral force over its peak at the same camber, load and F_x: (n, 2)."""
+    out = []
+    for p, load, fx, fy, gam in ((vd.tyre_f, x[:, 4], x[:, 7], det["fy_f"], det["camber_f"]),
+                                 (vd.tyre_r, x[:, 5], x[:, 6], det["fy_r"], det["camber_r"])):
+        peak = tl.peak_force(p, d * gam, np.maximum(load, 1e-9), fx)
+        out.append(d * fy / np.maximum(peak, 1e-9))
+    return np.column_stack(out)
+
+
+def _fold_speeds(vd, radii, x_lo, v_lo, D, side, bank):
+    """Grip-limit speed where tyre ``side`` reaches its force peak, from the turns ``x_lo``.
+
+    Returns (speed, x, ok): ``ok`` where the augmented Newton converged to a turn whose other
+    tyre is still below its peak.
+    """
+    sol = newton(vd, radii, D, V=v_lo, x0=x_lo, bank=bank, peak=side)
+    x, v = sol.x[:, :-1], sol.x[:, -1]
+    _, det = evaluate(vd, x, radii, v, D, bank)
+    util = _side_utilisation(vd, x, det, D)
+    other = util[np.arange(radii.size), 1 - side]
+    loads_ok = (x[:, 4] > 0) & (x[:, 5] > 0)
+    return v, x, sol.converged & (other <= 1.0) & loads_ok
 
 
 def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: float = 2e-3,
-                 bank: float = 0.0):
-    """Largest feasible speed [m/s] at each radius, by bisection vectorised over radii.
+                 bank: float = 0.0, x_lo=None, vd=None):
+    """Largest feasible speed [m/s] at each radius, vectorised over radii.
 
-    ``v_lo`` must be feasible and ``v_hi`` infeasible at each radius (arrays); radii where
-    ``v_lo`` is NaN give NaN.
+    ``v_lo`` must be feasible and ``v_hi`` infeasible at each radius (arrays); radii where either
+    is NaN give ``v_lo``. The steady turns of a radius end where a tyre reaches its force peak,
+    in a fold: Newton at a fixed speed is ill-conditioned there, so the limit is solved for
+    directly, with the speed as an unknown and that tyre's slip at its peak (the
+    ``peak`` mode of :func:`cornering.steady.newton`), from the feasible turn at ``v_lo``
+    (``x_lo``, its state, if given). The tyre closer to its peak at ``v_lo`` goes first; if the
+    other one is past its peak at that speed, the other one's fold is lower and is taken.
+
+    Radii where that does not give a speed inside the bracket (a limit other than grip, such as
+    a wheel lifting off, or a fold not reached from ``v_lo``) fall back to a bracket search:
+    bisection with warm starts, to ``rel_tol``.
     """
-    vd = VehicleData.from_bike(bike)
+    vd = vd or VehicleData.from_bike(bike)
     radii = np.asarray(radii, dtype=float)
     lo = np.asarray(v_lo, dtype=float).copy()
     hi = np.asarray(v_hi, dtype=float).copy()
+    n = radii.size
+    dd = 1.0 if turn == "left" else -1.0
+    D = np.full(n, dd)
     live = np.isfinite(lo) & np.isfinite(hi)
-    D = np.full(radii.size, 1.0 if turn == "left" else -1.0)
-    while live.any() and np.max((hi - lo)[live] / lo[live]) > rel_tol:
+    if not live.any():
+        return lo
+    idx = np.nonzero(live)[0]
+    if x_lo is None:
+        x_lo = np.full((n, vd.n_unknowns), np.nan)
+        x_lo[idx], *_ = _solve_points(vd, radii[idx], lo[idx], D[idx], bank)
+    x_lo = np.array(x_lo, dtype=float)
+    if not vd.ideal:
+        xs = x_lo[idx]
+        _, det = evaluate(vd, xs, radii[idx], lo[idx], D[idx], bank)
+        first = np.argmax(_side_utilisation(vd, xs, det, D[idx]), axis=1)
+        v, _, ok = _fold_speeds(vd, radii[idx], xs, lo[idx], D[idx], first, bank)
+        retry = ~ok
+        if retry.any():
+            j = np.nonzero(retry)[0]
+            v2, _, ok2 = _fold_speeds(vd, radii[idx[j]], xs[j], lo[idx[j]], D[idx[j]],
+                                      1 - first[j], bank)
+            v[j], ok[j] = v2, ok2
+        inside = ok & (v >= lo[idx] * (1.0 - 1e-9)) & (v <= hi[idx] * (1.0 + 1e-9))
+        lo[idx[inside]] = v[inside]
+        live[idx[inside]] = False
+    while live.any():
+        live &= (hi - lo) > rel_tol * lo
+        if not live.any():
+            break
         idx = np.nonzero(live)[0]
         mid = 0.5 * (lo[idx] + hi[idx])
-        _, _, ok = _solve_points(vd, radii[idx], mid, D[idx], bank=bank)
-        lo[idx] = np.where(ok, mid, lo[idx])
-        hi[idx] = np.where(ok, hi[idx], mid)
-        live &= (hi - lo) > rel_tol * np.where(np.isfinite(lo), lo, 1.0)
+        x, _, _, ok = _solve_points(vd, radii[idx], mid, D[idx], bank, x0=x_lo[idx])
+        lo[idx[ok]], x_lo[idx[ok]] = mid[ok], x[ok]
+        hi[idx[~ok]] = mid[~ok]
     return np.where(np.isfinite(v_lo), lo, np.nan)
 
 
@@ -108,8 +208,10 @@ def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed
     """Solve the steady turn on a grid of radius [m] × speed [m/s].
 
     By default the radii are log-spaced over 5–300 m and the speeds linear up to 120 km/h,
-    as in the seed thesis's contour plots. ``progress(done, total)`` is called per speed row.
-    ``max_speed`` is the grip limit per radius, refined between grid speeds by bisection.
+    as in the seed thesis's contour plots. ``progress(done, total)`` is called after each
+    stage. ``max_speed`` is the grip limit per radius, refined between the grid speeds
+    (:func:`limit_speeds`); radii feasible up to the top of the grid keep the top speed, a lower
+    bound.
     """
     radius = (np.geomspace(*DEFAULT_RADII, n_radius) if radii is None
               else np.asarray(radii, dtype=float))
@@ -121,26 +223,30 @@ def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed
     R = np.tile(radius, ns)
     V = np.repeat(speed, nr)
     D = np.full(R.size, d)
-    sol, det, ok = _solve_points(vd, R, V, D, progress, bank)
-    x = sol.x[:, :N_UNKNOWNS]
-    xi = np.array([steering_ratio(det, i, R[i], d)[0] if ok[i] else np.nan
-                   for i in range(R.size)])
+    if progress:
+        progress(0, 2)
+    x, det, conv, ok = _solve_points(vd, R, V, D, bank)
+    if progress:
+        progress(1, 2)
+    xi = np.where(ok, steering_ratios(det, R, D), np.nan)
     vals = dict(roll=d * x[:, 1], steer=d * x[:, 2], steer_torque=d * x[:, 8],
                 steering_ratio=xi, slip_front=d * det["slip_f"], slip_rear=d * det["slip_r"],
                 normal_load_front=x[:, 4], normal_load_rear=x[:, 5], lateral_accel=V ** 2 / R)
     shape = (ns, nr)
     fields = {k: np.where(ok, v, np.nan).reshape(shape) for k, v in vals.items()}
-    conv = sol.converged.reshape(shape)
     feas = ok.reshape(shape)
     outside = (((np.abs(det["slip_f"]) > vd.tyre_f.slip_max_rad)
                 | (np.abs(det["slip_r"]) > vd.tyre_r.slip_max_rad)) & ok).reshape(shape)
-    v_lo = np.array([speed[feas[:, j]].max() if feas[:, j].any() else np.nan
-                     for j in range(nr)])
-    above = [speed[speed > v] for v in v_lo]
-    v_hi = np.array([a.min() if np.isfinite(v) and a.size else np.nan
-                     for v, a in zip(v_lo, above)])
-    max_speed = limit_speeds(bike, radius, v_lo, v_hi, turn, bank=bank)
-    # radii feasible up to the top of the grid keep the grid's top speed as a lower bound
-    max_speed = np.where(np.isnan(v_hi) & np.isfinite(v_lo), v_lo, max_speed)
-    return CorneringMap(bike.name, radius, speed, conv, feas, outside, max_speed=max_speed,
-                        **fields)
+    # the grip-limit line: from the fastest feasible grid speed of each radius to the next one up
+    top = np.array([np.nonzero(feas[:, j])[0].max() if feas[:, j].any() else -1
+                    for j in range(nr)])
+    has = (top >= 0) & (top < ns - 1)
+    cols = np.arange(nr)
+    v_lo = np.where(top >= 0, speed[np.maximum(top, 0)], np.nan)
+    v_hi = np.where(has, speed[np.minimum(top + 1, ns - 1)], np.nan)
+    x_lo = x.reshape(ns, nr, N_UNKNOWNS)[np.maximum(top, 0), cols]
+    max_speed = limit_speeds(bike, radius, v_lo, v_hi, turn, bank=bank, x_lo=x_lo, vd=vd)
+    if progress:
+        progress(2, 2)
+    return CorneringMap(bike.name, radius, speed, conv.reshape(shape), feas, outside,
+                        max_speed=max_speed, **fields)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -340,6 +340,7 @@ class Bike:
     steering_point_check: tuple | None = None
     gravity: float = GRAVITY
     assumptions: dict = field(default_factory=dict)
+    tyre_model: str = "magic-formula"   # or "ideal": rolling without slip (TYRE_MODELS)
 
     # ---- assemblies, as built ------------------------------------------------------------
     @cached_property
@@ -537,14 +538,123 @@ def load_bike(name_or_path) -> Bike:
     return load_bike_file(path)
 
 
+#: Tyre models: the seed's Magic Formula, or wheels that roll without slip.
+TYRE_MODELS = ("magic-formula", "ideal")
+
+
+def with_tyre_model(bike: Bike, model: str) -> Bike:
+    """The same bike with another tyre model (one of :data:`TYRE_MODELS`)."""
+    if model not in TYRE_MODELS:
+        raise ValueError(f"unknown tyre model {model!r}; known: {', '.join(TYRE_MODELS)}")
+    return bike if model == bike.tyre_model else replace(bike, tyre_model=model)
+
+
+#: Cornering and longitudinal slip stiffness per unit load [1/rad, 1] of the simulation's
+#: counterpart of ideal tyres (:func:`stiff_tyre`).
+STIFF_TYRE_STIFFNESS = 1000.0
+
+
+def stiff_tyre(p: tyre_law.TyreParams, stiffness: float = STIFF_TYRE_STIFFNESS):
+    """A Magic Formula tyre that hardly slips: the simulation's counterpart of an ideal tyre.
+
+    Cornering and longitudinal stiffness ``stiffness`` per unit load, a friction coefficient so
+    high that it never saturates, no camber thrust, no moments, no rolling resistance. At a
+    lateral force of 0.3 N its slip is 0.3/``stiffness`` rad (0.017° for the default).
+    """
+    return replace(p, d1=stiffness, d2=0.0, d4=100.0, d5=0.0, d6=0.0, d7=0.0,
+                   camber_ratio=0.0, trail0_m=0.0, twist_coeff_m_per_rad=0.0,
+                   rolling_resistance=0.0, long_stiffness=stiffness, long_peak=100.0)
+
+
+def sim_counterpart(bike: Bike, stiffness: float = STIFF_TYRE_STIFFNESS) -> Bike:
+    """The bike the simulation runs: ideal tyres become very stiff Magic Formula tyres."""
+    if bike.tyre_model != "ideal":
+        return bike
+    return replace(bike, tyre_model="magic-formula",
+                   front_wheel=replace(bike.front_wheel,
+                                       tyre=stiff_tyre(bike.front_wheel.tyre, stiffness)),
+                   rear_wheel=replace(bike.rear_wheel,
+                                      tyre=stiff_tyre(bike.rear_wheel.tyre, stiffness)))
+
+
+def benchmark_to_bike_mapping(data: dict, path) -> dict:
+    """Convert a ``meijaard-benchmark/1`` file into a ``cornering-bike/1`` mapping.
+
+    This is the one place where the benchmark's published parameters (Meijaard et al. 2007,
+    table 1) meet this project's conventions:
+
+    * axes: the paper has x forward, y right, z down; ours are x forward, y left, z up, a half
+      turn about x. Positions map (x, z) → (x, −z); an inertia tensor maps I → T I Tᵀ with
+      T = diag(1, −1, −1), so I_xz and I_xy change sign and I_yz does not (the paper's bodies
+      have only I_xz);
+    * geometry: trail c is on the ground, our normal trail is c·cos λ, and the caster is λ;
+    * wheels: knife edges (torus radius = wheel radius), with the paper's masses, spin inertias
+      I_yy and transverse inertias I_xx; the frames' tables exclude the wheels and B carries
+      the rider;
+    * tyres: ``tyre_model`` (``ideal``: roll without slip, as the paper) and, for the
+      Magic Formula option, ``magic_formula_tyres``.
+    """
+    r = _Reader(path, data)
+    q = r.sub("parameters")
+
+    def part(key, has_frame):
+        b = q.sub(key)
+        out = {"m": b.num("m", positive=True), "Ixx": b.num("Ixx", positive=True),
+               "Iyy": b.num("Iyy", positive=True)}
+        if has_frame:
+            out.update(x=b.num("x"), z=b.num("z"), Izz=b.num("Izz", positive=True),
+                       Ixz=b.num("Ixz"))
+        else:
+            out["r"] = b.num("r", positive=True)
+        return out
+
+    rw, fw = part("rear_wheel", False), part("front_wheel", False)
+    rb, ff = part("rear_body", True), part("front_frame", True)
+    lam = q.num("lambda", lo=-1.0, hi=1.0)
+    tyres = data.get("magic_formula_tyres") or {"front": "seed-mf/front", "rear": "seed-mf/rear"}
+
+    def wheel(w, side):
+        return {"radius_m": w["r"], "torus_radius_m": w["r"], "spin_inertia_kgm2": w["Iyy"],
+                "mass_kg": w["m"], "transverse_inertia_kgm2": w["Ixx"], "tyre": tyres[side]}
+
+    def frame(b):
+        return {"includes_wheel": False, "mass_kg": b["m"],
+                "com": {"x_m": b["x"], "z_m": -b["z"]},
+                "inertia_kgm2": {"frame": "body", "xx": b["Ixx"], "yy": b["Iyy"],
+                                 "zz": b["Izz"], "xz": -b["Ixz"]}}
+
+    out = {k: data[k] for k in ("name", "aliases", "provenance", "tyre_model") if k in data}
+    out.update(
+        schema="cornering-bike/1", gravity_mps2=q.num("g", positive=True),
+        geometry={"wheelbase_m": q.num("w", positive=True),
+                  "normal_trail_m": q.num("c") * math.cos(lam), "caster_deg": math.degrees(lam)},
+        wheels={"front": wheel(fw, "front"), "rear": wheel(rw, "rear")},
+        front_assembly=frame(ff),
+        rear_assembly=dict(frame(rb), includes_rider=True),
+        corrections={"policy": "none"},
+    )
+    return out
+
+
 def load_bike_file(path) -> Bike:
-    """Load and check one bike model file; see :func:`load_bike`."""
+    """Load and check one bike model file; see :func:`load_bike`.
+
+    Two schemas: ``cornering-bike/1`` (this project's), and ``meijaard-benchmark/1``, the
+    benchmark bicycle's published table (:func:`benchmark_to_bike_mapping`).
+    """
     path = Path(path)
     data = _read_yaml(path)
+    if data.get("schema") == "meijaard-benchmark/1":
+        data = benchmark_to_bike_mapping(data, path)
     r = _Reader(path, data)
     schema = r.text("schema")
     if schema != "cornering-bike/1":
-        r.fail("schema", f"unsupported schema {schema!r} (expected 'cornering-bike/1')")
+        r.fail("schema", f"unsupported schema {schema!r} (expected 'cornering-bike/1' or "
+               "'meijaard-benchmark/1')")
+    tyre_model = r.text("tyre_model", "magic-formula")
+    if tyre_model not in TYRE_MODELS:
+        r.fail("tyre_model", f"must be one of {', '.join(TYRE_MODELS)}, got {tyre_model!r}")
+    gravity = r.num("gravity_mps2", GRAVITY, lo=0.1, hi=100.0)
     name = r.text("name")
     aliases = data.get("aliases") or []
     if not isinstance(aliases, list) or not all(isinstance(a, str) for a in aliases):
@@ -681,7 +791,7 @@ def load_bike_file(path) -> Bike:
 
     total = combine("total", [fork, fw0.body("f"), frame, rw0.body("r")] +
                     ([rider.body] if rider else []))
-    nf, nr = static_loads(total, wheelbase)
+    nf, nr = static_loads(total, wheelbase, gravity)
     if nf <= 0 or nr <= 0:
         raise ModelError(path, "rear_assembly.com", f"the total CoM (x = {total.com[0]:.3f} m) "
                          f"lies outside the wheelbase: static loads {nf:.1f} N / {nr:.1f} N")
@@ -717,6 +827,7 @@ def load_bike_file(path) -> Bike:
         front_wheel=front_wheel, rear_wheel=rear_wheel, fork=fork, rear_frame=frame,
         rider=rider, printed_front=printed_front, printed_rear=printed_rear,
         corrections=tuple(corrections), notes=tuple(notes), steering_point_check=check,
+        gravity=gravity, tyre_model=tyre_model,
     )
 
 
@@ -726,5 +837,6 @@ def known_bikes() -> list[str]:
 
 
 __all__ = ["Bike", "Wheel", "RigidBody", "ModelError", "load_bike", "load_bike_file",
+           "TYRE_MODELS", "with_tyre_model", "benchmark_to_bike_mapping",
            "resolve_bike", "known_bikes", "bike_registry", "models_dir", "GRAVITY",
            "parallel_axis"]

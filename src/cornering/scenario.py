@@ -13,6 +13,7 @@ A file holds defaults and a list of scenarios::
         rider: {offset_m: 0.1, lean_deg: 10, forward_m: 0, up_m: 0}   # optional posture
         bank_deg: 5              # optional road inclination toward the centre
         hub_motor: [rear:12:0.05]                                      # optional
+        tyre: ideal              # optional: the tyre model (default: the bike file's)
         tolerances: {steer_torque: {abs: 0.5, rel: 0.05}}              # optional overrides (SI)
 
 Every key is checked; errors name the file and the key.
@@ -28,11 +29,12 @@ import yaml
 
 from .compare import TOLERANCES, Tolerance
 from .params import ModelError, models_dir, resolve_bike
+from .params import TYRE_MODELS
 from .variants import Posture, parse_hub_motor
 
 SCHEMA = "cornering-scenarios/1"
 KEYS = {"name", "bike", "radius_m", "speed_mps", "roll_deg", "turn", "dt_s", "duration_s",
-        "init", "rider", "bank_deg", "hub_motor", "tolerances", "note"}
+        "init", "rider", "bank_deg", "hub_motor", "tolerances", "note", "tyre"}
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,7 @@ class Scenario:
     bank: float
     hub_motors: tuple
     tolerances: dict = field(default_factory=dict)
+    tyre: str | None = None       # tyre model override; None: the model file's
     source: str = ""
     note: str = ""
 
@@ -133,6 +136,10 @@ def load_scenarios(path) -> list[Scenario]:
             motors = tuple(parse_hub_motor(str(m)) for m in motors)
         except ValueError as exc:
             raise ModelError(path, f"{where}.hub_motor", str(exc)) from None
+        tyre = item.get("tyre")
+        if tyre is not None and tyre not in TYRE_MODELS:
+            raise ModelError(path, f"{where}.tyre", f"must be one of {', '.join(TYRE_MODELS)}, "
+                             f"got {tyre!r}")
         tols = {}
         for q, spec in (item.get("tolerances") or {}).items():
             if q not in TOLERANCES:
@@ -158,6 +165,6 @@ def load_scenarios(path) -> list[Scenario]:
             init=str(item.get("init", "guess")),
             posture=posture,
             bank=math.radians(_num(path, f"{where}.bank_deg", item.get("bank_deg", 0.0))),
-            hub_motors=motors, tolerances=tols, source=str(path),
+            hub_motors=motors, tolerances=tols, source=str(path), tyre=tyre,
             note=str(item.get("note", ""))))
     return out

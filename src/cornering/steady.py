@@ -46,39 +46,40 @@ EZ = np.array([0.0, 0.0, 1.0])
 EY = np.array([0.0, 1.0, 0.0])
 
 N_UNKNOWNS = 9
-IDX = dict(psi=0, phi=1, delta=2, mu=3, nf=4, nr=5, sr=6, sf=7, tau=8)
+IDX = dict(psi=0, phi=1, delta=2, mu=3, nf=4, nr=5, sr=6, sf=7, tau=8, fy_f=9, fy_r=10)
 
 
 def _cross(a, b):
     """Cross product along the last axis; faster than np.cross for (n, 3) arrays."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
-def _rot_x(a):
-    c, s = np.cos(a), np.sin(a)
-    z, o = np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1),
-                     np.stack([z, s, c], -1)], -2)
-
-
-def _rot_y(a):
-    c, s = np.cos(a), np.sin(a)
-    z, o = np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1),
-                     np.stack([-s, z, c], -1)], -2)
-
-
-def _rot_z(a):
-    c, s = np.cos(a), np.sin(a)
-    z, o = np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1),
-                     np.stack([z, z, o], -1)], -2)
+def _rot_zxy(psi, phi, mu):
+    """Rz(ψ) Rx(−φ) Ry(μ) for arrays of angles (n,): the rear frame's attitude, in one pass."""
+    cz, sz = np.cos(psi), np.sin(psi)
+    cx, sx = np.cos(phi), -np.sin(phi)
+    cy, sy = np.cos(mu), np.sin(mu)
+    out = np.empty(psi.shape + (3, 3))
+    out[:, 0, 0] = cz * cy - sz * sx * sy
+    out[:, 0, 1] = -sz * cx
+    out[:, 0, 2] = cz * sy + sz * sx * cy
+    out[:, 1, 0] = sz * cy + cz * sx * sy
+    out[:, 1, 1] = cz * cx
+    out[:, 1, 2] = sz * sy - cz * sx * cy
+    out[:, 2, 0] = -cx * sy
+    out[:, 2, 1] = sx
+    out[:, 2, 2] = cx * cy
+    return out
 
 
 def _rot_axis(axis, angle):
@@ -118,6 +119,12 @@ class VehicleData:
     wheelbase: float
     mass: float
     tyre_stiffness: float | None = None   # radial [N/m]; None: rigid tyres
+    ideal: bool = False                   # rolling without slip (see module docstring)
+
+    @property
+    def n_unknowns(self) -> int:
+        """Unknowns at a given speed: nine, and the two lateral forces with ideal tyres."""
+        return N_UNKNOWNS + 2 * self.ideal
 
     @classmethod
     def from_bike(cls, bike: Bike, tyre_stiffness: float | None = None) -> "VehicleData":
@@ -125,7 +132,8 @@ class VehicleData:
 
         With ``tyre_stiffness`` [N/m] each tyre is radially compliant: its crown is compressed
         by N/k along the road normal, as the simulation's spring does, so the contact patch on
-        the road lies N/k closer to the wheel centre.
+        the road lies N/k closer to the wheel centre. ``bike.tyre_model == "ideal"`` gives
+        tyres that roll without slip.
         """
         fr, rr = bike.front, bike.rear
         fw, rw = bike.front_wheel, bike.rear_wheel
@@ -134,7 +142,7 @@ class VehicleData:
                    fw.torus_radius, fw.crown_radius, rw.torus_radius, rw.crown_radius,
                    fw.spin_momentum_inertia, rw.spin_momentum_inertia, fw.tyre, rw.tyre,
                    bike.wheelbase,
-                   fr.mass + rr.mass, tyre_stiffness)
+                   fr.mass + rr.mass, tyre_stiffness, bike.tyre_model == "ideal")
 
 
 def _cone_normals(points, centre, bank):
@@ -152,6 +160,9 @@ def _cone_height(points, centre, radius, bank):
 
 def _contact(centre_w, axis_w, rho, t, turn_centre, bank):
     n = _cone_normals(centre_w, turn_centre, bank)
+    if not np.any(bank):
+        # flat road: the normal is the same everywhere, one pass is exact
+        return torus_contact(centre_w, axis_w, rho, t, n), n
     for _ in range(CONTACT_PASSES - 1):
         n = _cone_normals(torus_contact(centre_w, axis_w, rho, t, n).point, turn_centre, bank)
     return torus_contact(centre_w, axis_w, rho, t, n), n
@@ -174,7 +185,7 @@ def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None, 
     bank = np.zeros(n) if bank is None else np.broadcast_to(bank, (n,))
     turn_centre = np.zeros((n, 3))
     turn_centre[:, 1] = d * R
-    R_r = _rot_z(psi) @ _rot_x(-phi) @ _rot_y(mu)
+    R_r = _rot_zxy(psi, phi, mu)
     R_s = _rot_axis(vd.axis, delta)
     R_f = R_r @ R_s
     a_r = R_r[:, :, 1]
@@ -183,6 +194,8 @@ def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None, 
     n_r = _cone_normals(np.zeros((n, 3)), turn_centre, bank)
     rc0 = torus_contact(np.zeros((n, 3)), a_r, vd.rho_r, t_r, n_r)
     c_rw = -rc0.point
+    # the contact of the wheel centred at c_rw is rc0 moved by c_rw: at the origin by construction
+    rear_contact = rc0._replace(point=np.zeros((n, 3)))
     origin = c_rw - _mv(R_r, np.broadcast_to(vd.wc_r, (n, 3)))
 
     def front_point(x_ref):
@@ -190,7 +203,6 @@ def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None, 
         return origin + _mv(R_r, local)
 
     c_fw = front_point(vd.wc_f)
-    rear_contact = torus_contact(c_rw, a_r, vd.rho_r, t_r, n_r)
     front_contact, n_f = _contact(c_fw, a_f, vd.rho_f, t_f, turn_centre, bank)
     front_gap = front_contact.point[:, 2] - _cone_height(front_contact.point, turn_centre, R, bank)
     return dict(
@@ -218,8 +230,18 @@ def _tyre(p: tl.TyreParams, contact, v_point, load, fx):
     return slip, gamma, fy, m_align, m_twist, m_roll
 
 
+def _ideal_tyre(contact, v_point, fy):
+    """A tyre that rolls without slip: the lateral force is an unknown, no moments."""
+    slip = np.arctan2(-_dot(v_point, contact.lateral), _dot(v_point, contact.forward))
+    zero = np.zeros_like(fy)
+    return slip, contact.camber, fy, zero, zero, zero
+
+
 def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
     """Residuals and every intermediate quantity at state ``x`` (n, 9) (internal signs).
+
+    With ideal tyres ``x`` is (n, 11), the last two columns the lateral forces, and the two
+    extra residuals are the slip angles.
 
     ``R``, ``V`` and ``d`` are arrays (n,), ``bank`` [rad] a scalar or array. Returns
     ``(residual (n, 9), details dict)``.
@@ -241,15 +263,22 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
     # spin rates from rolling, (v_P + ω_s a × (P - c))·f = κ |v_P·f|, with the longitudinal slip
     # κ that the tyre's longitudinal law needs for the longitudinal force (the drive force at the
     # rear, the spin-balance force at the front)
-    kappa_r = tl.longitudinal_slip(vd.tyre_r, sr, nr)
-    kappa_f = tl.longitudinal_slip(vd.tyre_f, sf, nf)
+    if vd.ideal:
+        kappa_r = kappa_f = 0.0
+    else:
+        kappa_r = tl.longitudinal_slip(vd.tyre_r, sr, nr)
+        kappa_f = tl.longitudinal_slip(vd.tyre_f, sf, nf)
     spin_r = (_dot(v_rc, rc.forward) * (1.0 + kappa_r)
               / -_dot(_cross(k["a_r"], rc.point - k["c_rw"]), rc.forward))
     spin_f = (_dot(v_fc, fc.forward) * (1.0 + kappa_f)
               / -_dot(_cross(k["a_f"], fc.point - k["c_fw"]), fc.forward))
 
-    tr = _tyre(vd.tyre_r, rc, v_rc, nr, sr)
-    tf = _tyre(vd.tyre_f, fc, v_fc, nf, sf)
+    if vd.ideal:
+        tr = _ideal_tyre(rc, v_rc, x[:, IDX["fy_r"]])
+        tf = _ideal_tyre(fc, v_fc, x[:, IDX["fy_f"]])
+    else:
+        tr = _tyre(vd.tyre_r, rc, v_rc, nr, sr)
+        tf = _tyre(vd.tyre_f, fc, v_fc, nf, sf)
     slip_r, gam_r, fy_r, mal_r, mtw_r, mrr_r = tr
     slip_f, gam_f, fy_f, mal_f, mtw_f, mrr_f = tf
 
@@ -298,7 +327,7 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
         steer_eq / (mg * vd.wheelbase),
         spin_eq / (mg * vd.wheelbase),
         k["front_gap"] / vd.wheelbase,
-    ])
+    ] + ([slip_f, slip_r] if vd.ideal else []))
     details = dict(
         kin=k, omega=omega, centre=centre, spin_f=spin_f, spin_r=spin_r,
         slip_f=slip_f, slip_r=slip_r, camber_f=gam_f, camber_r=gam_r, fy_f=fy_f, fy_r=fy_r,
@@ -316,7 +345,7 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
 
 def _initial_guess(vd: VehicleData, R, V, d, phi=None):
     n = R.shape[0]
-    x = np.zeros((n, N_UNKNOWNS))
+    x = np.zeros((n, vd.n_unknowns))
     phi0 = np.arctan(V ** 2 / (vd.g * R)) if phi is None else phi
     # thick-tyre correction of the knife-edge roll (model.md limit check)
     total_com = (vd.m_f * vd.c_f + vd.m_r * vd.c_r) / vd.mass
@@ -329,8 +358,13 @@ def _initial_guess(vd: VehicleData, R, V, d, phi=None):
     w = vd.mass * vd.g
     x[:, 4] = w * total_com[0] / vd.wheelbase
     x[:, 5] = w - x[:, 4]
-    x[:, 6] = vd.tyre_r.rolling_resistance * x[:, 5]
-    x[:, 7] = -vd.tyre_f.rolling_resistance * x[:, 4]
+    if vd.ideal:
+        # the centripetal force shared as the static loads
+        x[:, IDX["fy_f"]] = d * x[:, 4] * V ** 2 / (vd.g * R)
+        x[:, IDX["fy_r"]] = d * x[:, 5] * V ** 2 / (vd.g * R)
+    else:
+        x[:, 6] = vd.tyre_r.rolling_resistance * x[:, 5]
+        x[:, 7] = -vd.tyre_f.rolling_resistance * x[:, 4]
     return x
 
 
@@ -342,29 +376,54 @@ class _Batch:
     converged: np.ndarray
 
 
-def _pack(x, V, free_speed):
-    """The Newton variable: x, with V in the roll slot when the speed is the unknown."""
-    z = x.copy()
-    if free_speed:
-        z[:, 1] = V
-    return z
+def _solve_steps(J, r):
+    """Newton steps ``-J⁻¹ r`` for a stack of Jacobians, each on its own.
+
+    Least squares where a Jacobian is singular, so that a turn's step never depends on the other
+    turns of the batch.
+    """
+    try:
+        return np.linalg.solve(J, -r[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return np.stack([_solve_one(Ji, ri) for Ji, ri in zip(J, r)])
 
 
-def _unpack(z, phi_fixed, V_fixed, d, free_speed):
-    x = z.copy()
-    if free_speed:
-        V = z[:, 1].copy()
-        x[:, 1] = d * phi_fixed
-    else:
-        V = V_fixed
-    return x, V
+def _solve_one(J, r):
+    try:
+        return np.linalg.solve(J, -r)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(J, -r, rcond=None)[0]
 
 
-def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter=30,
-           bank=None) -> _Batch:
-    """Solve many turns at once by damped Newton with a finite-difference Jacobian.
+def _peak_residual(vd: VehicleData, x, det, d, side):
+    """Slip of tyre ``side`` (0 front, 1 rear) beyond its force peak [rad], into the turn."""
+    out = np.empty(x.shape[0])
+    for s_, p, key, load, fx in ((0, vd.tyre_f, "f", x[:, 4], x[:, 7]),
+                                 (1, vd.tyre_r, "r", x[:, 5], x[:, 6])):
+        m = side == s_
+        if m.any():
+            peak = tl.peak_slip(p, d[m] * det[f"camber_{key}"][m], np.maximum(load[m], 1e-9),
+                                fx[m])
+            out[m] = d[m] * det[f"slip_{key}"][m] - peak
+    return out
+
+
+def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter=40,
+           bank=None, peak=None) -> _Batch:
+    """Solve many turns at once: damped Newton with Broyden updates of the Jacobian.
 
     Exactly one of ``V`` (speed [m/s], arrays (n,)) or ``phi`` (into-turn roll [rad]) is given.
+    With ``peak`` (an array (n,) of 0 for the front tyre, 1 for the rear) the speed is an
+    unknown too, ``V`` is its first guess, and the extra equation puts that tyre's slip at its
+    force peak: the solution is the grip limit, where the steady turns of the radius end in a
+    fold. Near a fold Newton at a fixed speed is ill-conditioned; this augmented system is not.
+
+    The first iteration of every turn uses a forward-difference Jacobian (all nine perturbed
+    states in one batched evaluation). Later iterations update it by Broyden's rank-one secant
+    formula, which costs no extra evaluation; a turn whose Broyden step fails to reduce its
+    residual gets a fresh finite-difference Jacobian and a backtracking line search instead.
+    Every decision is taken turn by turn, so a turn's iterates do not depend on which other
+    turns share the batch: a map split into chunks gives the same answers.
     """
     free_speed = V is None
     R = np.asarray(R, dtype=float)
@@ -373,82 +432,112 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-11, max_iter
         np.asarray(bank, dtype=float), R.shape)
     if free_speed:
         phi = np.asarray(phi, dtype=float)
-        V_guess = np.sqrt(vd.g * R * np.tan(np.abs(phi)))
-        x = _initial_guess(vd, R, V_guess, d, phi=phi) if x0 is None else x0.copy()
-        z = _pack(x, V_guess, True)
+        V = np.sqrt(vd.g * R * np.tan(np.abs(phi)))
+        x = _initial_guess(vd, R, V, d, phi=phi) if x0 is None else x0.copy()
+        z = x.copy()
+        z[:, IDX["phi"]] = V                    # the speed takes the roll's slot
     else:
         V = np.asarray(V, dtype=float)
         x = _initial_guess(vd, R, V, d) if x0 is None else x0.copy()
-        z = x
+        z = np.column_stack([x, V]) if peak is not None else x
+    nx = vd.n_unknowns
 
     # variable scales for the difference steps
     w = vd.mass * vd.g
-    scale = np.array([1.0, 1.0, 1.0, 1.0, w, w, w, w, w * vd.wheelbase])
+    scale = np.concatenate([[1.0, 1.0, 1.0, 1.0, w, w, w, w, w * vd.wheelbase],
+                            [w] * (nx - N_UNKNOWNS), [10.0] * (peak is not None)])
     if free_speed:
-        scale[1] = 10.0
+        scale[IDX["phi"]] = 10.0
+    h = 1e-7 * scale
+    nu = scale.size
 
-    def F(zz, mask, copies=1):
-        """Residuals of states ``zz`` for the turns ``mask`` (stacked ``copies`` times)."""
-        def sel(a):
-            return np.tile(a[mask], copies)
-        xx, VV = _unpack(zz, sel(phi) if free_speed else None,
-                         None if free_speed else sel(V), sel(d), free_speed)
-        r, _ = evaluate(vd, xx, sel(R), VV, sel(d), sel(bank))
-        return r
+    def unpack(zz, idx):
+        """(x, V) of Newton variables ``zz`` of the turns ``idx``."""
+        if peak is not None:
+            return zz[:, :nx], zz[:, nx]
+        if free_speed:
+            xx = zz.copy()
+            xx[:, IDX["phi"]] = d[idx] * phi[idx]
+            return xx, zz[:, IDX["phi"]]
+        return zz, V[idx]
+
+    def F(zz, idx, copies=1):
+        """Residuals of states ``zz`` for the turns ``idx`` (stacked ``copies`` times)."""
+        idx = np.tile(idx, copies)
+        xx, VV = unpack(zz, idx)
+        r, det = evaluate(vd, xx, R[idx], VV, d[idx], bank[idx])
+        if peak is None:
+            return r
+        return np.column_stack([r, _peak_residual(vd, xx, det, d[idx], peak[idx])])
+
+    def fd_jacobian(zz, rr, idx):
+        zp = np.tile(zz, (nu, 1))
+        for j in range(nu):
+            zp[j * idx.size:(j + 1) * idx.size, j] += h[j]
+        rp = F(zp, idx, copies=nu).reshape(nu, idx.size, nu)
+        return np.transpose((rp - rr[None]) / h[:, None, None], (1, 2, 0))
 
     n = R.shape[0]
     iters = np.zeros(n, dtype=int)
-    active = np.ones(n, dtype=bool)
-    res = F(z, active)
+    res = F(z, np.arange(n))
     norm = np.linalg.norm(res, axis=1)
     ok = np.all(np.isfinite(res), axis=1)
-    history = []
+    J = np.zeros((n, nu, nu))
+    fresh = np.ones(n, dtype=bool)        # needs a finite-difference Jacobian
+    best = norm.copy()                    # for the stall test
+    since_best = np.zeros(n, dtype=int)
     for _ in range(max_iter):
         active = ok & (norm > tol)
         if not active.any():
             break
         idx = np.nonzero(active)[0]
-        za, ra = z[idx], res[idx]
-        # forward-difference Jacobian, all nine perturbed states in one batched evaluation
-        h = 1e-7 * scale
-        zp = np.tile(za, (N_UNKNOWNS, 1))
-        for j in range(N_UNKNOWNS):
-            zp[j * idx.size:(j + 1) * idx.size, j] += h[j]
-        rp = F(zp, active, copies=N_UNKNOWNS).reshape(N_UNKNOWNS, idx.size, N_UNKNOWNS)
-        J = np.transpose((rp - ra[None]) / h[:, None, None], (1, 2, 0))
-        try:
-            step = np.linalg.solve(J, -ra[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            step = np.stack([np.linalg.lstsq(Ji, -ri, rcond=None)[0] for Ji, ri in zip(J, ra)])
+        za, ra, na = z[idx], res[idx], norm[idx]
+        fd = fresh[idx]
+        if fd.any():
+            J[idx[fd]] = fd_jacobian(za[fd], ra[fd], idx[fd])
+        step = _solve_steps(J[idx], ra)
         # limit the attitude part of the step to keep Newton in the physical basin
         ang = np.max(np.abs(step[:, :4]), axis=1)
-        lim = np.where(ang > 0.2, 0.2 / np.maximum(ang, 1e-300), 1.0)
-        step *= lim[:, None]
+        step *= np.where(ang > 0.2, 0.2 / np.maximum(ang, 1e-300), 1.0)[:, None]
         t = np.ones(idx.size)
-        na = norm[idx]
-        for _ls in range(12):
-            zt = za + t[:, None] * step
-            rt = F(zt, active)
-            nt = np.linalg.norm(rt, axis=1)
-            good = np.isfinite(nt) & (nt < na * (1 - 1e-4 * t) + 1e-14)
-            if good.all():
-                break
-            t = np.where(good, t, 0.5 * t)
-        zt = za + t[:, None] * step
-        rt = F(zt, active)
+        zt = za + step
+        rt = F(zt, idx)
         nt = np.linalg.norm(rt, axis=1)
-        bad = ~np.isfinite(nt)
-        z[idx] = np.where(bad[:, None], za, zt)
-        res[idx] = np.where(bad[:, None], ra, rt)
-        norm[idx] = np.where(bad, na, nt)
-        ok[idx] &= ~bad
+        good = np.isfinite(nt) & (nt < na * (1 - 1e-4 * t) + 1e-14)
+        # backtracking only for steps from a fresh Jacobian; a failed Broyden step is retried
+        # from a fresh Jacobian at the next iteration
+        for _ls in range(8):
+            retry = np.nonzero(fd & ~good)[0]
+            if retry.size == 0:
+                break
+            t[retry] *= 0.5
+            zt[retry] = za[retry] + t[retry, None] * step[retry]
+            rt[retry] = F(zt[retry], idx[retry])
+            nt[retry] = np.linalg.norm(rt[retry], axis=1)
+            good[retry] = np.isfinite(nt[retry]) & (
+                nt[retry] < na[retry] * (1 - 1e-4 * t[retry]) + 1e-14)
+        finite = np.isfinite(nt)
+        move = np.where(fd, finite, good)
+        # Broyden's update of the Jacobian of every turn that moved
+        s_ = zt - za
+        y_ = rt - ra
+        ss = np.einsum("ni,ni->n", s_, s_)
+        upd = move & (ss > 0)
+        corr = (y_ - np.einsum("nij,nj->ni", J[idx], s_)) / np.where(upd, ss, 1.0)[:, None]
+        J[idx[upd]] += corr[upd][:, :, None] * s_[upd][:, None, :]
+        fresh[idx] = ~good
+        z[idx] = np.where(move[:, None], zt, za)
+        res[idx] = np.where(move[:, None], rt, ra)
+        norm[idx] = np.where(move, nt, na)
+        ok[idx] &= ~(fd & ~finite)
         iters[idx] += 1
-        # give up on turns that stall (no steady solution nearby): residual not halving in 4 steps
-        history.append(norm.copy())
-        if len(history) > 4:
-            stalled = active & (norm > 0.5 * history[-5]) & (norm > 1e-6)
-            ok &= ~stalled
-    x, Vout = _unpack(z, phi if free_speed else None, None if free_speed else V, d, free_speed)
+        # give up on turns that stall (no steady solution nearby): the best residual has not
+        # halved in five iterations
+        improved = norm[idx] < 0.5 * best[idx]
+        best[idx] = np.where(improved, norm[idx], best[idx])
+        since_best[idx] = np.where(improved, 0, since_best[idx] + 1)
+        ok &= ~((since_best > 4) & (norm > 1e-6))
+    x, Vout = unpack(z, np.arange(n))
     conv = ok & (norm <= max(tol * 100, 1e-9))
     return _Batch(np.column_stack([x, Vout]), norm, iters, conv)
 
@@ -527,35 +616,47 @@ class SteadyResult:
                 f"{self.limit}; {where}")
 
 
-def steering_ratio(details, i, R, d) -> tuple[float, str]:
-    """Steering ratio ξ = R_O/R_C and its class (Cossalter's convention).
+def steering_ratios(details, R, d):
+    """Steering ratio ξ = R_O/R_C of every turn in a batch (Cossalter's convention).
 
     R_O is the kinematic (no-slip) radius at the same roll and steer: the distance from the rear
     contact to the intersection of the two wheels' lateral lines on the ground. It is negative
-    when that point lies on the other side of the vehicle than the turn centre.
+    when that point lies on the other side of the vehicle than the turn centre. Parallel lines
+    (the critical case) give ξ = ∞. ``R`` and ``d`` are arrays (n,); returns ξ (n,).
     """
     k = details["kin"]
-    pr, lr = k["rc"].point[i, :2], k["rc"].lateral[i, :2]
-    pf, lf = k["fc"].point[i, :2], k["fc"].lateral[i, :2]
-    # pr + a lr = pf + b lf
-    A = np.column_stack([lr, -lf])
-    det = np.linalg.det(A)
-    wb = np.linalg.norm(pf - pr)
-    if abs(det) < 1e-12 * max(wb, 1e-9) / R * 1e3 or abs(det) < 1e-14:
-        return math.inf, "critical"
-    a, _ = np.linalg.solve(A, pf - pr)
+    pr, lr = k["rc"].point[:, :2], k["rc"].lateral[:, :2]
+    pf, lf = k["fc"].point[:, :2], k["fc"].lateral[:, :2]
+    # pr + a lr = pf + b lf, by Cramer's rule
+    q = pf - pr
+    det = lf[:, 0] * lr[:, 1] - lr[:, 0] * lf[:, 1]
+    wb = np.hypot(q[:, 0], q[:, 1])
+    parallel = (np.abs(det) < 1e-9 * np.maximum(wb, 1e-9) / R) | (np.abs(det) < 1e-14)
+    a = (lf[:, 0] * q[:, 1] - q[:, 0] * lf[:, 1]) / np.where(parallel, 1.0, det)
     # a > 0: intersection to the left of the rear wheel; into-turn sign with d
-    r_o = d * a
-    xi = r_o / R
+    return np.where(parallel, np.inf, d * a / R)
+
+
+def steering_class(xi: float) -> str:
+    """Understeer, neutral, oversteer, counter-steering or critical, from ξ."""
+    if math.isinf(xi):
+        return "critical"
     if abs(xi - 1.0) < 1e-3:
-        cls = "neutral"
-    elif xi < 0:
-        cls = "counter-steering"
-    elif xi > 1:
-        cls = "oversteer"
-    else:
-        cls = "understeer"
-    return float(xi), cls
+        return "neutral"
+    if xi < 0:
+        return "counter-steering"
+    return "oversteer" if xi > 1 else "understeer"
+
+
+def steering_ratio(details, i, R, d) -> tuple[float, str]:
+    """Steering ratio ξ of turn ``i`` of a batch and its class (see :func:`steering_ratios`)."""
+    k = details["kin"]
+    one = dict(kin=dict(rc=k["rc"]._replace(point=k["rc"].point[i:i + 1],
+                                            lateral=k["rc"].lateral[i:i + 1]),
+                        fc=k["fc"]._replace(point=k["fc"].point[i:i + 1],
+                                            lateral=k["fc"].lateral[i:i + 1])))
+    xi = float(steering_ratios(one, np.array([float(R)]), np.array([float(d)]))[0])
+    return xi, steering_class(xi)
 
 
 def _kinematic_steer(details, i) -> float:
@@ -573,6 +674,8 @@ def _feasibility(vd: VehicleData, x, details, i, d):
         gamma = details[f"camber_{side[0]}"][i]
         if load <= 0:
             return False, f"the {side} tyre lifts off the ground (normal load {load:.0f} N)"
+        if vd.ideal:
+            continue           # rolls without slip: any lateral force is held
         d0 = p.d4 * load / (1.0 + p.d7 * gamma ** 2)
         if abs(fx) >= d0:
             return False, f"the {side} tyre cannot transmit the longitudinal force {fx:.0f} N"
@@ -591,8 +694,8 @@ def _feasibility(vd: VehicleData, x, details, i, d):
 
 def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, warnings=(),
             bank=0.0):
-    x = x_full[:, :N_UNKNOWNS]
-    V = x_full[i, N_UNKNOWNS]
+    x = x_full[:, :-1]
+    V = x_full[i, -1]
     di = float(d[i])
     feasible, limit = (_feasibility(vd, x, details, i, di) if conv[i] else (False, None))
     warn = list(warnings)
@@ -663,7 +766,7 @@ def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None,
     else:
         phi = np.broadcast_to(np.asarray(roll, dtype=float), R.shape).copy()
         b = newton(vd, R, d, phi=phi, bank=bank)
-    _, det = evaluate(vd, b.x[:, :N_UNKNOWNS], R, b.x[:, N_UNKNOWNS], d, bank)
+    _, det = evaluate(vd, b.x[:, :-1], R, b.x[:, -1], d, bank)
     return b, det, R, d, vd
 
 
@@ -733,9 +836,9 @@ def _feasible_at(vd, radius, V, turn, x0=None, bank=0.0):
     b = newton(vd, R, d, V=np.array([float(V)]), x0=x0, bank=bank)
     if not b.converged[0]:
         return False, None, None
-    _, det = evaluate(vd, b.x[:, :N_UNKNOWNS], R, b.x[:, N_UNKNOWNS], d, bank)
-    ok, limit = _feasibility(vd, b.x[:, :N_UNKNOWNS], det, 0, float(d[0]))
-    return ok, b.x[:, :N_UNKNOWNS], limit
+    _, det = evaluate(vd, b.x[:, :-1], R, b.x[:, -1], d, bank)
+    ok, limit = _feasibility(vd, b.x[:, :-1], det, 0, float(d[0]))
+    return ok, b.x[:, :-1], limit
 
 
 def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: float = 30.0,

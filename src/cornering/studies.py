@@ -15,7 +15,7 @@ import numpy as np
 
 from .maps import _solve_points
 from .params import Bike, load_bike
-from .steady import N_UNKNOWNS, VehicleData
+from .steady import VehicleData
 from .variants import HubMotor, Posture, with_hub_motor, with_posture
 
 
@@ -39,8 +39,7 @@ def speed_curve(bike: Bike, radius: float, speeds, study: str, label: str, turn:
     V = np.asarray(speeds, dtype=float)
     R = np.full(V.shape, float(radius))
     d = 1.0 if turn == "left" else -1.0
-    sol, det, ok = _solve_points(vd, R, V, np.full(V.shape, d), bank=bank)
-    x = sol.x[:, :N_UNKNOWNS]
+    x, _, _, ok = _solve_points(vd, R, V, np.full(V.shape, d), bank=bank)
 
     def masked(a):
         return np.where(ok, a, np.nan)

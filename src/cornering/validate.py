@@ -111,7 +111,7 @@ def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Ou
     t0 = time.perf_counter()
     out = Outcome(sc)
     try:
-        bike = api.prepare(sc.bike, sc.turn, sc.posture, list(sc.hub_motors))
+        bike = api.prepare(sc.bike, sc.turn, sc.posture, list(sc.hub_motors), sc.tyre)
         out.bike = bike
         from .simulation import TYRE_STIFFNESS
         analytic = api.solve(bike, sc.radius, speed=sc.speed, roll=sc.roll, turn=sc.turn,
