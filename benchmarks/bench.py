@@ -13,48 +13,63 @@ are ratios against a baseline timed in the same process.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
-import numpy as np
+# one core: the map figure is a single-core figure, so keep BLAS from threading
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
 
 
 def timed(fn, repeat=5):
-    """Median wall time of ``fn()`` over ``repeat`` runs [s], and its last result."""
-    times, out = [], None
+    """Median wall and CPU time of ``fn()`` over ``repeat`` runs [s], and its last result."""
+    walls, cpus, out = [], [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return statistics.median(walls), statistics.median(cpus), out
 
 
 def bench_solver(quick: bool):
     from cornering.maps import compute_map
     from cornering.params import load_bike
-    from cornering.steady import solve_turn
+    from cornering.steady import max_feasible_speed, solve_turn
 
     bike = load_bike("motorcycle1")
-    t_one, res = timed(lambda: solve_turn(bike, 50.0, 20.0), repeat=9)
+    t_one, _, res = timed(lambda: solve_turn(bike, 50.0, 20.0), repeat=9)
     print(f"one solve (Motorcycle 1, R = 50 m, V = 20 m/s): {t_one * 1e3:.1f} ms "
           f"({res.iterations} Newton iterations, residual {res.residual:.1e})")
 
-    t_map, m = timed(lambda: compute_map(bike, n_radius=60, n_speed=60), repeat=3)
+    t_map, c_map, m = timed(lambda: compute_map(bike, n_radius=60, n_speed=60), repeat=5)
     radii, speeds = m.radius, m.speed
     rows = speeds[::4] if quick else speeds
+    cols = radii[::4] if quick else radii
     t0 = time.perf_counter()
     naive_ok = 0
     for v in rows:
         for r in radii:
             naive_ok += solve_turn(bike, float(r), float(v), find_limit=False).ok
-    t_naive = (time.perf_counter() - t0) * (len(speeds) / len(rows))
-    print(f"60 x 60 map, vectorised (incl. grip-limit line): {t_map:.2f} s "
-          f"({int(m.feasible.sum())} feasible points)")
-    note = " (extrapolated from 1/4 of the rows)" if quick else ""
-    print(f"60 x 60 map, naive per-point loop{note}: {t_naive:.1f} s "
-          f"({naive_ok * (len(speeds) // len(rows))} feasible points)")
-    print(f"  speed-up of the vectorised map over the naive loop: {t_naive / t_map:.1f}x")
-    print(f"  one map costs as much as {t_map / t_one:.0f} single solves")
+    t_points = (time.perf_counter() - t0) * (len(speeds) / len(rows))
+    t0 = time.perf_counter()
+    limits = [max_feasible_speed(bike, float(r)) for r in cols]
+    t_limits = (time.perf_counter() - t0) * (len(radii) / len(cols))
+    t_naive = t_points + t_limits
+    j = np.searchsorted(radii, cols)
+    agree = np.nanmax(np.abs(np.array(limits, dtype=float) / m.max_speed[j] - 1.0))
+    print(f"60 x 60 map, vectorised, grip-limit line included: {t_map:.3f} s wall, "
+          f"{c_map:.3f} s CPU on one core ({int(m.feasible.sum())} feasible points)")
+    note = " (extrapolated from 1/4 of the grid)" if quick else ""
+    print(f"60 x 60 map, per-point solver{note}: {t_naive:.1f} s "
+          f"({t_points:.1f} s for the 3600 turns, one solve_turn each, {t_limits:.1f} s for the "
+          f"limit line, one max_feasible_speed per radius)")
+    print(f"  speed-up of the vectorised map over the per-point solver: {t_naive / t_map:.0f}x")
+    print(f"  one map costs as much as {t_map / t_one:.0f} single solves; limit speeds of the "
+          f"two paths agree to {agree:.1e} (relative)")
 
 
 def bench_sim():

@@ -158,9 +158,9 @@ def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: flo
     (``x_lo``, its state, if given). The tyre closer to its peak at ``v_lo`` goes first; if the
     other one is past its peak at that speed, the other one's fold is lower and is taken.
 
-    Radii where that does not give a speed inside the bracket (a limit other than grip, such as
-    a wheel lifting off, or a fold not reached from ``v_lo``) fall back to a bracket search:
-    bisection with warm starts, to ``rel_tol``.
+    Radii where that gives no speed (a limit other than grip, such as a wheel lifting off, or a
+    fold not reached from ``v_lo``) fall back to a bracket search with warm starts, to
+    ``rel_tol``: continuation upward while the top of the bracket holds, then bisection.
     """
     vd = vd or VehicleData.from_bike(bike)
     radii = np.asarray(radii, dtype=float)
@@ -188,18 +188,31 @@ def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: flo
             v2, _, ok2 = _fold_speeds(vd, radii[idx[j]], xs[j], lo[idx[j]], D[idx[j]],
                                       1 - first[j], bank)
             v[j], ok[j] = v2, ok2
-        inside = ok & (v >= lo[idx] * (1.0 - 1e-9)) & (v <= hi[idx] * (1.0 + 1e-9))
+        inside = ok & (v >= lo[idx] * (1.0 - 1e-9))
+        # a fold above v_hi is believed only if v_hi itself holds when started from x_lo (the
+        # grid's v_hi failed from the cold first guess, which can miss a turn that exists)
+        above = np.nonzero(inside & (v > hi[idx] * (1.0 + 1e-9)))[0]
+        if above.size:
+            k = idx[above]
+            *_, held = _solve_points(vd, radii[k], hi[k], D[k], bank, x0=x_lo[k])
+            inside[above] = held
         lo[idx[inside]] = v[inside]
         live[idx[inside]] = False
+    # fallback: bisection with warm starts; the grid's v_hi is first tried warm as well, and the
+    # bracket moves up by 10 % steps while its top holds
+    probed = ~live
     while live.any():
         live &= (hi - lo) > rel_tol * lo
         if not live.any():
             break
         idx = np.nonzero(live)[0]
-        mid = 0.5 * (lo[idx] + hi[idx])
-        x, _, _, ok = _solve_points(vd, radii[idx], mid, D[idx], bank, x0=x_lo[idx])
-        lo[idx[ok]], x_lo[idx[ok]] = mid[ok], x[ok]
-        hi[idx[~ok]] = mid[~ok]
+        top = ~probed[idx]
+        trial = np.where(top, hi[idx], 0.5 * (lo[idx] + hi[idx]))
+        x, _, _, ok = _solve_points(vd, radii[idx], trial, D[idx], bank, x0=x_lo[idx])
+        lo[idx[ok]], x_lo[idx[ok]] = trial[ok], x[ok]
+        hi[idx[ok & top]] = 1.1 * trial[ok & top]
+        hi[idx[~ok]] = trial[~ok]
+        probed[idx[~ok]] = True
     return np.where(np.isfinite(v_lo), lo, np.nan)
 
 
