@@ -14,7 +14,7 @@ import numpy as np
 
 from . import tyre as tl
 from .params import Bike
-from .steady import N_UNKNOWNS, VehicleData, evaluate, newton, steering_ratios
+from .steady import VehicleData, evaluate, newton, steering_ratios
 
 DEFAULT_RADII = (5.0, 300.0)        # m, as the thesis
 DEFAULT_SPEEDS = (1.0, 120.0 / 3.6)  # m/s, up to 120 km/h
@@ -57,7 +57,9 @@ class CorneringMap:
 
 def _feasible(vd: VehicleData, x, det, d):
     """Vectorised: both tyres loaded, under the ellipse, and on the stable side of the peak."""
-    ok = np.ones(x.shape[0], dtype=bool)
+    ok = (x[:, 4] > 0) & (x[:, 5] > 0)
+    if vd.ideal:
+        return ok
     for p, load, fx, slip, gam in ((vd.tyre_f, x[:, 4], x[:, 7], det["slip_f"], det["camber_f"]),
                                    (vd.tyre_r, x[:, 5], x[:, 6], det["slip_r"], det["camber_r"])):
         d0 = p.d4 * np.abs(load) / (1.0 + p.d7 * gam ** 2)
@@ -86,10 +88,10 @@ def beyond_grip(vd: VehicleData, R, V, bank=0.0):
     On a flat road the normal loads sum to m g and the CoM needs the horizontal force
     m (V/R)² R_G, with R_G at least R minus the largest distance ``reach`` from the rear contact
     to the CoM. No equilibrium exists when that force exceeds :func:`grip_coefficient` · m g.
-    Banked roads are not screened (all False).
+    Banked roads and ideal tyres are not screened (all False).
     """
     R = np.asarray(R, dtype=float)
-    if np.any(bank):
+    if np.any(bank) or vd.ideal:
         return np.zeros(R.shape, dtype=bool)
     r_rear = vd.rho_r + vd.t_r
     reach = r_rear + max(float(np.linalg.norm(vd.c_r - vd.wc_r)),
@@ -106,14 +108,14 @@ def _solve_points(vd, R, V, D, bank=0.0, x0=None):
     """
     skip = beyond_grip(vd, R, V, bank)
     n = R.size
-    x = np.full((n, N_UNKNOWNS), np.nan)
+    x = np.full((n, vd.n_unknowns), np.nan)
     conv = np.zeros(n, dtype=bool)
     solve = np.nonzero(~skip)[0]
     if solve.size:
         bank_s = bank[solve] if np.ndim(bank) else bank
         sol = newton(vd, R[solve], D[solve], V=V[solve], bank=bank_s,
                      x0=None if x0 is None else x0[solve])
-        x[solve] = sol.x[:, :N_UNKNOWNS]
+        x[solve] = sol.x[:, :-1]
         conv[solve] = sol.converged
     xs = np.where(np.isfinite(x), x, 0.0)
     _, det = evaluate(vd, xs, R, V, D, bank)
@@ -160,7 +162,8 @@ def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: flo
 
     Radii where that gives no speed (a limit other than grip, such as a wheel lifting off, or a
     fold not reached from ``v_lo``) fall back to a bracket search with warm starts, to
-    ``rel_tol``: continuation upward while the top of the bracket holds, then bisection.
+    ``rel_tol``: continuation upward while the top of the bracket holds (up to twice ``v_hi``,
+    then the result is a lower bound), then bisection.
     """
     vd = vd or VehicleData.from_bike(bike)
     radii = np.asarray(radii, dtype=float)
@@ -211,9 +214,35 @@ def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: flo
         x, _, _, ok = _solve_points(vd, radii[idx], trial, D[idx], bank, x0=x_lo[idx])
         lo[idx[ok]], x_lo[idx[ok]] = trial[ok], x[ok]
         hi[idx[ok & top]] = 1.1 * trial[ok & top]
+        # at most twice the grid's v_hi: beyond that the result is a lower bound
+        capped = ok & top & (trial >= 2.0 * v_hi[idx])
+        live[idx[capped]] = False
         hi[idx[~ok]] = trial[~ok]
         probed[idx[~ok]] = True
     return np.where(np.isfinite(v_lo), lo, np.nan)
+
+
+def _fill_holes(vd, radius, speed, d, bank, max_speed, x, conv, ok) -> bool:
+    """Re-solve grid turns below the limit line that failed from the first guess (in place).
+
+    Each is started from the held turn one grid speed below it, row by row upward: the
+    continuation that :func:`cornering.steady.solve_turn` also falls back to. Returns whether
+    any turn was filled in.
+    """
+    nr, ns = radius.size, speed.size
+    filled = False
+    for i in range(1, ns):
+        rows = i * nr + np.arange(nr)
+        below = rows - nr
+        hole = ~ok[rows] & ok[below] & np.isfinite(max_speed) & (speed[i] <= max_speed)
+        if not hole.any():
+            continue
+        k = rows[hole]
+        xk, _, convk, okk = _solve_points(vd, radius[hole], np.full(k.size, speed[i]),
+                                          np.full(k.size, d), bank, x0=x[below[hole]])
+        x[k[okk]], conv[k[okk]], ok[k[okk]] = xk[okk], convk[okk], True
+        filled |= bool(okk.any())
+    return filled
 
 
 def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed: int = 60,
@@ -241,15 +270,8 @@ def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed
     x, det, conv, ok = _solve_points(vd, R, V, D, bank)
     if progress:
         progress(1, 2)
-    xi = np.where(ok, steering_ratios(det, R, D), np.nan)
-    vals = dict(roll=d * x[:, 1], steer=d * x[:, 2], steer_torque=d * x[:, 8],
-                steering_ratio=xi, slip_front=d * det["slip_f"], slip_rear=d * det["slip_r"],
-                normal_load_front=x[:, 4], normal_load_rear=x[:, 5], lateral_accel=V ** 2 / R)
     shape = (ns, nr)
-    fields = {k: np.where(ok, v, np.nan).reshape(shape) for k, v in vals.items()}
     feas = ok.reshape(shape)
-    outside = (((np.abs(det["slip_f"]) > vd.tyre_f.slip_max_rad)
-                | (np.abs(det["slip_r"]) > vd.tyre_r.slip_max_rad)) & ok).reshape(shape)
     # the grip-limit line: from the fastest feasible grid speed of each radius to the next one up
     top = np.array([np.nonzero(feas[:, j])[0].max() if feas[:, j].any() else -1
                     for j in range(nr)])
@@ -257,8 +279,18 @@ def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed
     cols = np.arange(nr)
     v_lo = np.where(top >= 0, speed[np.maximum(top, 0)], np.nan)
     v_hi = np.where(has, speed[np.minimum(top + 1, ns - 1)], np.nan)
-    x_lo = x.reshape(ns, nr, N_UNKNOWNS)[np.maximum(top, 0), cols]
+    x_lo = x.reshape(ns, nr, vd.n_unknowns)[np.maximum(top, 0), cols]
     max_speed = limit_speeds(bike, radius, v_lo, v_hi, turn, bank=bank, x_lo=x_lo, vd=vd)
+    if _fill_holes(vd, radius, speed, d, bank, max_speed, x, conv, ok):
+        _, det = evaluate(vd, np.where(np.isfinite(x), x, 0.0), R, V, D, bank)
+    xi = np.where(ok, steering_ratios(det, R, D), np.nan)
+    vals = dict(roll=d * x[:, 1], steer=d * x[:, 2], steer_torque=d * x[:, 8],
+                steering_ratio=xi, slip_front=d * det["slip_f"], slip_rear=d * det["slip_r"],
+                normal_load_front=x[:, 4], normal_load_rear=x[:, 5], lateral_accel=V ** 2 / R)
+    fields = {k: np.where(ok, v, np.nan).reshape(shape) for k, v in vals.items()}
+    feas = ok.reshape(shape)
+    outside = (((np.abs(det["slip_f"]) > vd.tyre_f.slip_max_rad)
+                | (np.abs(det["slip_r"]) > vd.tyre_r.slip_max_rad)) & ok).reshape(shape)
     if progress:
         progress(2, 2)
     return CorneringMap(bike.name, radius, speed, conv.reshape(shape), feas, outside,

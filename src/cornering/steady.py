@@ -818,6 +818,15 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
     b, det, R, d, vd = solve_batch(bike, radius, speed=speed, roll=roll, turn=turn, bank=bank,
                                    tyre_stiffness=tyre_stiffness)
     out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0, bank=bank)
+    if not out.ok and speed is not None:
+        # the first guess can miss a turn that exists (strong load transfer at small radii):
+        # follow the branch up from a slow, surely held turn
+        x = _continue_to(vd, radius, speed, turn, bank)
+        if x is not None:
+            b = newton(vd, R, d, V=np.array([float(speed)]), x0=x, bank=bank)
+            _, det = evaluate(vd, b.x[:, :-1], R, b.x[:, -1], d, bank)
+            out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0,
+                          bank=bank)
     if not out.ok:
         limit = out.limit
         v_target = out.speed if speed is not None else math.sqrt(
@@ -828,6 +837,20 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
             limit = _diagnose(vd, radius, turn, vmax, bank)
         out = replace(out, limit=limit, max_feasible_speed=vmax)
     return out
+
+
+def _continue_to(vd, radius, V, turn, bank=0.0, step=1.15):
+    """State of the held turn at speed ``V``, reached by continuation in speed, or None.
+
+    Starts from a slow turn (0.3·sqrt(g R)) and steps up by ``step`` with the previous turn as
+    the first guess; None as soon as a step is not held.
+    """
+    v = min(0.3 * math.sqrt(vd.g * radius), V)
+    ok, x, _ = _feasible_at(vd, radius, v, turn, bank=bank)
+    while ok and v < V:
+        v = min(v * step, V)
+        ok, x, _ = _feasible_at(vd, radius, v, turn, x0=x, bank=bank)
+    return x if ok else None
 
 
 def _feasible_at(vd, radius, V, turn, x0=None, bank=0.0):
