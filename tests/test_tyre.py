@@ -531,3 +531,71 @@ def test_longitudinal_slip_inverts_longitudinal_force():
     # small slip: about F/(C_kappa N)
     assert longitudinal_slip(p, 150.0, 1490.0) == pytest.approx(150.0 / (20.0 * 1490.0),
                                                                 rel=5e-3)
+
+
+# --------------------------------------------------------------------------------------------------
+# The simulation's fast float kernel against the reference functions
+# --------------------------------------------------------------------------------------------------
+
+#: The kernel must reproduce the reference to round-off: relative 1e-12 (forces in N, moment in
+#: N·m; the absolute floor is far below any force that matters and only serves exact zeros).
+KERNEL_REL, KERNEL_ABS = 1e-12, 1e-9
+
+
+def _reference_forces(p, slip, camber, load, kappa):
+    fx = longitudinal_force(p, kappa, load)
+    fy = lateral_force(p, slip, camber, load, fx)
+    return fx, fy, normal_moment(p, slip, camber, load, fy)
+
+
+def _assert_kernel_matches(p, kernel, slip, camber, load, kappa):
+    got = kernel(slip, camber, load, kappa)
+    want = _reference_forces(p, slip, camber, load, kappa)
+    for name, g, w in zip(("F_x", "F_y", "M_z"), got, want):
+        assert type(g) is float
+        assert math.isclose(g, w, rel_tol=KERNEL_REL, abs_tol=KERNEL_ABS), (
+            f"{name}: kernel {g!r} reference {w!r} at slip={slip!r} camber={camber!r} "
+            f"load={load!r} kappa={kappa!r}")
+
+
+@pytest.mark.parametrize("p", [FRONT, REAR, seed_front(713.0),
+                               TyreParams(**{**tyre.SEED_REAR, "d2": -30.0, "long_peak": 0.9,
+                                             "long_shape_c": 1.2}, nominal_load_N=1500.0)],
+                         ids=["front", "rear", "front-713", "odd-params"])
+def test_fast_kernel_equals_reference_on_random_inputs(p):
+    """50,000 random points over and beyond the operating range: slip ±1.5 rad, camber ±1.4
+    rad, loads −100 N to 10 kN (off the ground included), κ ±3 (far past both force peaks,
+    so the friction ellipse floor is exercised too)."""
+    kernel = tyre.tyre_forces_kernel(p)
+    rng = np.random.default_rng(20240611)
+    n = 50_000
+    slip = rng.uniform(-1.5, 1.5, n)
+    camber = rng.uniform(-1.4, 1.4, n)
+    load = rng.uniform(-100.0, 1e4, n)
+    kappa = np.where(rng.random(n) < 0.5, rng.uniform(-0.05, 0.05, n), rng.uniform(-3, 3, n))
+    worst = 0.0
+    for a, b, c, d in zip(slip.tolist(), camber.tolist(), load.tolist(), kappa.tolist()):
+        got = kernel(a, b, c, d)
+        want = _reference_forces(p, a, b, c, d)
+        for g, w in zip(got, want):
+            assert math.isclose(g, w, rel_tol=KERNEL_REL, abs_tol=KERNEL_ABS), (a, b, c, d, g, w)
+            if w:
+                worst = max(worst, abs(g - w) / abs(w))
+    assert worst <= KERNEL_REL
+
+
+@settings(max_examples=300, deadline=None)
+@given(slip=slips, camber=cambers, load=st.floats(-100.0, 1e5), kappa=st.floats(-3.0, 3.0))
+def test_fast_kernel_equals_reference_property(slip, camber, load, kappa):
+    for p in (FRONT, REAR):
+        _assert_kernel_matches(p, tyre.tyre_forces_kernel(p), slip, camber, load, kappa)
+
+
+def test_fast_kernel_edge_cases():
+    """Zero and negative load, |F_x| at and past the peak, exact zeros and signed zeros."""
+    kernel = tyre.tyre_forces_kernel(FRONT)
+    for args in ((0.0, 0.0, 1000.0, 0.0), (0.05, 0.6, 0.0, 0.01), (0.05, 0.6, -5.0, 0.01),
+                 (-0.0, -0.0, 500.0, -0.0), (0.02, 0.3, 1200.0, 3.0), (0.02, 0.3, 1e-300, 1.0),
+                 (1.5, 1.4, 1e5, -3.0), (0.1, 0.0, 1000, 0)):
+        _assert_kernel_matches(FRONT, kernel, *args)
+    assert kernel(0.05, 0.6, -5.0, 0.01) == (0.0, 0.0, 0.0)

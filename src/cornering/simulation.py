@@ -180,7 +180,12 @@ class SimConfig:
     Attributes
     ----------
     dt : float
-        Physics step [s], at most :data:`MAX_DT`.
+        Physics (integrator) step [s], at most :data:`MAX_DT`.
+    substeps : int
+        Integrator steps per tyre-and-controller update: pybullet steps ``dt · substeps`` with
+        ``numSubSteps = substeps``, the tyre forces, joint torques and controller evaluated once
+        per such step and held through its substeps (a zero-order hold; measured bit-identical
+        to ``substeps`` single steps with the same loads re-applied). 1 evaluates them every dt.
     duration : float
         Time limit [s] of simulated time.
     settle_window : float
@@ -216,6 +221,7 @@ class SimConfig:
     """
 
     dt: float = 5.0e-4
+    substeps: int = 1
     duration: float = 60.0
     settle_window: float = 2.0
     settle_min_time: float = 4.0
@@ -236,10 +242,14 @@ class SimConfig:
         if self.dt > MAX_DT * (1.0 + 1e-9):
             raise ValueError(f"dt = {self.dt * 1e3:g} ms is larger than {MAX_DT * 1e3:g} ms: "
                              "fast-spinning wheels gain energy there (pybullet-notes.md)")
+        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) \
+                or self.substeps < 1:
+            raise ValueError(f"substeps must be a whole number >= 1, got {self.substeps!r}")
         if not (self.duration > 0.0):
             raise ValueError(f"duration must be positive, got {self.duration!r}")
-        if not (self.record_every >= self.dt):
-            raise ValueError(f"record_every ({self.record_every!r} s) must be at least dt")
+        if not (self.record_every >= self.dt * self.substeps):
+            raise ValueError(f"record_every ({self.record_every!r} s) must be at least "
+                             f"dt·substeps")
         if not (self.settle_window > 0.0 and self.settle_min_time >= 0.0):
             raise ValueError(f"settle_window must be positive and settle_min_time non-negative, "
                              f"got {self.settle_window!r}, {self.settle_min_time!r}")
@@ -466,7 +476,7 @@ class _Engine:
     """A pybullet client with the bike loaded and the spoiling defaults overridden."""
 
     def __init__(self, bike: Bike, dt: float, gravity: float, separate_rider: bool,
-                 gui: bool = False, steer_lock: bool = True):
+                 gui: bool = False, steer_lock: bool = True, substeps: int = 1):
         import pybullet as pb
         from pybullet_utils.bullet_client import BulletClient
 
@@ -489,19 +499,25 @@ class _Engine:
                     raise
         self.load_log = captured["text"]
         try:
-            self._configure(bike, dt, gravity, separate_rider)
+            self._configure(bike, dt, gravity, separate_rider, substeps)
         except Exception:
             self.close()
             raise
 
-    def _configure(self, bike: Bike, dt: float, gravity: float, separate_rider: bool) -> None:
-        """Check the load log and masses; override the spoiling defaults; index by name."""
+    def _configure(self, bike: Bike, dt: float, gravity: float, separate_rider: bool,
+                   substeps: int = 1) -> None:
+        """Check the load log and masses; override the spoiling defaults; index by name.
+
+        pybullet steps ``dt · substeps``, in ``substeps`` integrator steps of dt each.
+        """
         pb = self.pb
         if "inertia" in self.load_log.lower():
             raise RuntimeError(f"pybullet rejected an inertia tensor of {bike.name}: "
                                f"{self.load_log.strip()}")
         c = self.client
-        c.setTimeStep(dt)
+        c.setTimeStep(dt * substeps)
+        if substeps > 1:
+            c.setPhysicsEngineParameter(numSubSteps=substeps)
         c.setGravity(0.0, 0.0, -gravity)
         self.joint = {}
         self.link = {"rear_frame": -1}
@@ -688,8 +704,10 @@ def steer_axis_inertia(bike: Bike) -> float:
 
 
 def _wheel_constants(wheel, config: SimConfig):
+    """``(ρ, t, k, c, tyre law, f_w)`` of one wheel; the law is a
+    :func:`cornering.tyre.tyre_forces_kernel` (floats, parameters bound)."""
     return (wheel.torus_radius, wheel.crown_radius, config.tyre_stiffness, config.tyre_damping,
-            wheel.tyre, wheel.tyre.rolling_resistance)
+            tyre_law.tyre_forces_kernel(wheel.tyre), wheel.tyre.rolling_resistance)
 
 
 def _is_flat(surface) -> bool:
@@ -750,7 +768,8 @@ def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
                              f"{bike.name}, {turn}, R = {radius:g} m, V = {speed:g} m/s")
     d = 1.0 if turn == "left" else -1.0
     wall0 = time.perf_counter()
-    engine = _Engine(bike, config.dt, bike.gravity, config.separate_rider, config.gui)
+    engine = _Engine(bike, config.dt, bike.gravity, config.separate_rider, config.gui,
+                     substeps=config.substeps)
     try:
         return _run(bike, radius, speed, turn, d, config, engine, progress, wall0)
     finally:
@@ -804,19 +823,25 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     if config.resume is not None:
         ctrl.restore(config.resume.final_state["controller"])
 
-    # ---- history buffers ----------------------------------------------------------------
-    stride = max(1, int(round(config.record_every / dt)))
-    n_steps = int(math.ceil(config.duration / dt - 1e-9))
+    # ---- time steps and history buffers ---------------------------------------------------
+    # h is pybullet's step: the tyre forces, the controller and the joint torques are evaluated
+    # once per h and held through its ``substeps`` integrator steps of dt (numSubSteps)
+    h = dt * config.substeps
+    stride = max(1, int(round(config.record_every / h)))
+    n_steps = int(math.ceil(config.duration / h - 1e-9))
     n_rec = n_steps // stride + 2
     keys = ("t",) + STATE_KEYS + EXTRA_KEYS
-    hist = {k: np.full(n_rec, np.nan) for k in keys}
-    window_n = max(2, int(round(config.settle_window / (stride * dt))))
-    check_every = max(1, int(round(SETTLE_CHECK_PERIOD / (stride * dt))))
-    progress_every = max(1, int(round(PROGRESS_PERIOD / (stride * dt))))
+    buf = np.full((n_rec, len(keys)), np.nan)
+    hist = {k: buf[:, j] for j, k in enumerate(keys)}      # column views of one buffer
+    window_n = max(2, int(round(config.settle_window / (stride * h))))
+    check_every = max(1, int(round(SETTLE_CHECK_PERIOD / (stride * h))))
+    progress_every = max(1, int(round(PROGRESS_PERIOD / (stride * h))))
     ke0, pe0, _ = _energy(engine)
     e_ref = ke0
+    sample = _Sampler(engine, pe0)
+    ke_col = keys.index("kinetic_energy")
 
-    # ---- hot-loop bindings ----------------------------------------------------------------
+    # ---- hot-loop bindings (pybullet's module functions, positional arguments) -----------
     get_links = pb.getLinkStates
     get_joints = pb.getJointStates
     apply_force = pb.applyExternalForce
@@ -831,9 +856,10 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     front_k = _wheel_constants(bike.front_wheel, config)
     rear_k = _wheel_constants(bike.rear_wheel, config)
     if _is_flat(surface):
-        tyres, road = _tyres_flat, float(surface.height(0.0, 0.0))
+        z0 = float(surface.height(0.0, 0.0))
+        front_tyre, rear_tyre = _flat_wheel(front_k, z0), _flat_wheel(rear_k, z0)
     else:
-        tyres, road = _tyres_surface, surface
+        front_tyre, rear_tyre = _surface_wheel(front_k, surface), _surface_wheel(rear_k, surface)
     cx, cy = float(centre[0]), float(centre[1])
     # From upright the rider first leans in with the path loop off, then takes the circle through
     # the rear contact tangent to its path as the fixed target (see CAPTURE_ROLL_TOLERANCE).
@@ -842,7 +868,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     capture_roll = gains.roll_ff - CAPTURE_ROLL_TOLERANCE
     update = ctrl.update
     snapshot = ctrl.state
-    asin, sqrt = math.asin, math.sqrt
+    asin, sqrt, isfinite = math.asin, math.sqrt, math.isfinite
+    settle_min_time = config.settle_min_time - 1e-12
+    thresholds = config.thresholds
 
     reason, detail, settle_time = "time limit", "", None
     last_verdict = "not yet checked"
@@ -854,34 +882,35 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     loop0 = time.perf_counter()
     try:
         for step in range(n_steps + 1):
-            ls = get_links(body, wheel_ids, 1, 1, physicsClientId=cid)
-            js = get_joints(body, joint_ids, physicsClientId=cid)
-            steer, steer_rate = js[0][0], js[0][1]
-            tf, tr = tyres(ls[0], js[1][1], front_k, ls[1], js[2][1], rear_k, road)
-            apply_force(body, fw_link, tf[0], tf[1], WORLD, physicsClientId=cid)
-            apply_torque(body, fw_link, tf[2], WORLD, physicsClientId=cid)
-            apply_force(body, rw_link, tr[0], tr[1], WORLD, physicsClientId=cid)
-            apply_torque(body, rw_link, tr[2], WORLD, physicsClientId=cid)
+            lf, lr = get_links(body, wheel_ids, 1, 1, cid)
+            js_s, js_f, js_r = get_joints(body, joint_ids, cid)
+            tf = front_tyre(lf, js_f[1])
+            tr = rear_tyre(lr, js_r[1])
+            apply_force(body, fw_link, tf[0], tf[1], WORLD, cid)
+            apply_torque(body, fw_link, tf[2], WORLD, cid)
+            apply_force(body, rw_link, tr[0], tr[1], WORLD, cid)
+            apply_torque(body, rw_link, tr[2], WORLD, cid)
 
             # rear contact: radius, radial velocity, speed (horizontal); rear frame roll from
             # the vertical and its rate
-            px, py = tr[1][0] - cx, tr[1][1] - cy
+            patch, vp = tr[1], tr[3]
+            px, py = patch[0] - cx, patch[1] - cy
             r = sqrt(px * px + py * py)
-            vx, vy = tr[3][0], tr[3][1]
+            vx, vy = vp[0], vp[1]
             radial_v = (px * vx + py * vy) / r
             v = sqrt(vx * vx + vy * vy)
             ax, ay, az = tr[4]
             roll_left = asin(-az)
             hn = sqrt(ax * ax + ay * ay)          # heading h = unit(a × z) = (ay, -ax, 0)/hn
-            w = ls[1][7]
+            w = lr[7]
             roll_rate_left = -(w[0] * ay - w[1] * ax) / hn
             if capturing:
                 if d * roll_left >= capture_roll:
                     capturing, capture_time = False, t
-                    cx = tr[1][0] - d * radius * vy / v         # inward normal of the velocity
-                    cy = tr[1][1] + d * radius * vx / v
+                    cx = patch[0] - d * radius * vy / v         # inward normal of the velocity
+                    cy = patch[1] + d * radius * vx / v
                     centre = np.array([cx, cy, 0.0])
-                    px, py = tr[1][0] - cx, tr[1][1] - cy
+                    px, py = patch[0] - cx, patch[1] - cy
                     r = sqrt(px * px + py * py)
                     radial_v = (px * vx + py * vy) / r
                 else:
@@ -889,25 +918,24 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
             recording = step % stride == 0
             if recording or step == n_steps:
                 ctrl_before = snapshot()
+            steer = js_s[0]
             steer_torque, drive_torque = update(
-                d * roll_left, d * roll_rate_left, d * steer, d * steer_rate, r, radial_v, v, dt)
+                d * roll_left, d * roll_rate_left, d * steer, d * js_s[1], r, radial_v, v, h)
             motor(body, motor_ids, TORQUE, forces=[d * steer_torque, drive_torque],
                   physicsClientId=cid)
 
             if recording:
-                _record(hist, rec, t, engine, tf, tr, d, steer, steer_torque, drive_torque,
-                        r, v, roll_left, ctrl, centre, pe0)
+                row = sample(t, tf, tr, d, steer, steer_torque, drive_torque, r, v, roll_left,
+                             ctrl, cx, cy)
+                buf[rec] = row
                 rec += 1
-                fail = check_failure(roll_left, _finite_row(hist, rec - 1),
-                                     hist["kinetic_energy"][rec - 1], e_ref, v, speed,
-                                     config.thresholds)
+                finite = isfinite(sum(row)) or all(map(isfinite, row))
+                fail = check_failure(roll_left, finite, row[ke_col], e_ref, v, speed, thresholds)
                 if fail is not None:
                     reason, detail = fail
                     break
-                if (t >= config.settle_min_time - 1e-12 and rec >= window_n
-                        and rec % check_every == 0):
-                    verdict = check_settled(hist, rec - window_n, rec, radius, speed,
-                                            config.thresholds)
+                if t >= settle_min_time and rec >= window_n and rec % check_every == 0:
+                    verdict = check_settled(hist, rec - window_n, rec, radius, speed, thresholds)
                     last_verdict = verdict.detail
                     if verdict.settled:
                         reason, detail, settle_time = "settled", verdict.detail, t
@@ -916,8 +944,8 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
                     progress(t, config.duration, {k: float(hist[k][rec - 1]) for k in WATCHED})
             if step == n_steps:
                 break
-            step_sim(physicsClientId=cid)
-            t = (step + 1) * dt
+            step_sim(cid)
+            t = (step + 1) * h
     except (ValueError, ZeroDivisionError, OverflowError) as exc:
         reason, detail = "diverged", f"the tyre or contact maths failed at t = {t:.3f} s ({exc})"
     if reason == "time limit":
@@ -931,12 +959,14 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     base_pos, base_orn = engine.base_frame()
     joints = {n: c.getJointState(body, j)[0] for n, j in engine.joint.items()}
     final_state = dict(engine.capture(), bike=bike.name, turn=turn, radius=radius, speed=speed,
-                       controller=ctrl_before, centre=(float(cx), float(cy), 0.0), dt=dt)
+                       controller=ctrl_before, centre=(float(cx), float(cy), 0.0), dt=dt,
+                       substeps=config.substeps)
     steps = step + 1
     wall = time.perf_counter() - wall0
     diagnostics = dict(
-        steps=steps, dt=dt, loop_wall_time=loop_wall,
-        steps_per_wall_second=steps / loop_wall if loop_wall > 0 else math.inf,
+        steps=steps * config.substeps, control_steps=steps, dt=dt, substeps=config.substeps,
+        control_dt=h, loop_wall_time=loop_wall,
+        steps_per_wall_second=steps * config.substeps / loop_wall if loop_wall > 0 else math.inf,
         realtime_factor=t / loop_wall if loop_wall > 0 else math.inf,
         realtime_factor_overall=t / wall if wall > 0 else math.inf,
         kinetic_energy_initial=ke0, kinetic_energy_final=ke1,
@@ -957,28 +987,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
 # Tyre forces of one step (plain Python; see the module docstring)
 # --------------------------------------------------------------------------------------------
 
-_tyre_forces_public = getattr(tyre_law, "tyre_forces_float", None)
-_LONG, _LAT = tyre_law._longitudinal_impl, tyre_law._lateral_force_impl
-_TRAIL, _TWIST, _FLOATS = tyre_law._trail_impl, tyre_law._twisting_impl, tyre_law._FLOAT
-
-
-def _tyre_forces_private(p, slip, camber, load, kappa):
-    """F_x, F_y (with F_x in the friction ellipse) and M_z of :mod:`cornering.tyre`, floats only.
-
-    Its private float implementations (the public functions' type dispatch costs ~0.3 µs a
-    call); used when ``cornering.tyre.tyre_forces_float`` is not available.
-    """
-    fx = _LONG(p, kappa, load, _FLOATS)
-    fy = _LAT(p, slip, camber, load, fx, _FLOATS)
-    return fx, fy, -_TRAIL(p, slip, _FLOATS) * fy + _TWIST(p, camber, load, _FLOATS)
-
-
-_tyre_forces = _tyre_forces_public or _tyre_forces_private
-
-
 def _tyre_loads(c, a, v, om, spin, P, n, f, lat, gamma, pen, k):
     """Forces and moments of one wheel from its contact geometry (see :func:`_tyre`)."""
-    rho, t, kz, cz, p, f_rr = k
+    rho, t, kz, cz, forces, f_rr = k
     nx, ny, nz = n
     sx, sy, sz = P[0] + pen * nx, P[1] + pen * ny, P[2] + pen * nz     # patch on the surface
     rx, ry, rz = sx - c[0], sy - c[1], sz - c[2]
@@ -1004,7 +1015,7 @@ def _tyre_loads(c, a, v, om, spin, P, n, f, lat, gamma, pen, k):
     kappa = -v_slip / (vf if vf > KAPPA_SPEED_FLOOR else
                        (-vf if -vf > KAPPA_SPEED_FLOOR else KAPPA_SPEED_FLOOR))
     slip = math.atan2(-vl, vf)
-    fxl, fyl, mz = _tyre_forces(p, slip, gamma, load, kappa)   # mz: −t F_y + M1 γ
+    fxl, fyl, mz = forces(slip, gamma, load, kappa)   # mz: −t F_y + M1 γ
     r_eff = -axr_f if axr_f < 0.0 else axr_f
     m_rr = f_rr * load * r_eff                 # tyre.rolling_resistance_moment, inlined
     if -SPIN_SIGN_RATE < spin < SPIN_SIGN_RATE:
@@ -1047,77 +1058,83 @@ def _tyre(ls, spin, k, surface):
     return _tyre_loads(c, a, ls[6], ls[7], spin, P, n, f, lat, gamma, pen, k)
 
 
-def _tyres_surface(lf, sf, kf, lr, sr, kr, surface):
-    """Both wheels on a general surface: ``(front, rear)`` of :func:`_tyre`."""
-    return _tyre(lf, sf, kf, surface), _tyre(lr, sr, kr, surface)
+def _surface_wheel(k, surface):
+    """The step loop's tyre of one wheel on a general surface: ``tyre(ls, spin)`` of :func:`_tyre`."""
+    def tyre(ls, spin):
+        return _tyre(ls, spin, k, surface)
+    return tyre
 
 
 _UP = (0.0, 0.0, 1.0)
 
 
-def _tyre_flat(ls, spin, k, z0):
-    """:func:`_tyre` on the horizontal plane z = ``z0``, written out for n = (0, 0, 1).
+def _flat_wheel(k, z0):
+    """The step loop's tyre of one wheel on the horizontal plane z = ``z0``: a closure.
 
-    The contact geometry of :func:`cornering.contact.torus_contact_scalar` reduces to: heading
-    f = (a_y, −a_x, 0)/h, lateral l = (a_x, a_y, 0)/h with h = |a × n| = sqrt(a_x² + a_y²),
-    camber γ = asin(−a_z), P = c + ρ u − t n with u = −(n − a_z a)/h, so that
-    P_z = c_z − ρ h − t; the rest is :func:`_tyre_loads` with every n_x, n_y, f_z, l_z term
-    dropped (test_sim checks it against the general path).
+    Returns ``tyre(ls, spin)``, :func:`_tyre` written out for n = (0, 0, 1) with the wheel's
+    constants ``k`` (:func:`_wheel_constants`, the tyre law as a
+    :func:`cornering.tyre.tyre_forces_kernel`) bound once. The contact geometry of
+    :func:`cornering.contact.torus_contact_scalar` reduces to: heading f = (a_y, −a_x, 0)/h,
+    lateral l = (a_x, a_y, 0)/h with h = |a × n| = sqrt(a_x² + a_y²), camber γ = asin(−a_z),
+    P = c + ρ u − t n with u = −(n − a_z a)/h, so that P_z = c_z − ρ h − t; the rest is
+    :func:`_tyre_loads` with every n_x, n_y, f_z, l_z term dropped (test_sim checks it against
+    the general path).
     """
-    rho, t, kz, cz, p, f_rr = k
-    c = ls[0]
-    x, y, z, w = ls[5]
-    ax = 2.0 * (x * y - z * w)
-    ay = 1.0 - 2.0 * (x * x + z * z)
-    az = 2.0 * (y * z + x * w)
-    h = math.sqrt(ax * ax + ay * ay)
-    ih = 1.0 / h
-    fx_, fy_ = ay * ih, -ax * ih              # forward f; lateral l = (−f_y, f_x, 0)
-    s = rho * ih * az
-    # patch point on the plane (the contact point P moved up by the penetration)
-    rx, ry = s * ax, s * ay                   # patch − centre
-    pen = z0 - (c[2] - rho * h - t)
-    rz = z0 - c[2]
-    v = ls[6]
-    om = ls[7]
-    wx, wy, wz = om[0] - spin * ax, om[1] - spin * ay, om[2] - spin * az
-    vpx = v[0] + wy * rz - wz * ry
-    vpy = v[1] + wz * rx - wx * rz
-    vpz = v[2] + wx * ry - wy * rx
-    vf = vpx * fx_ + vpy * fy_
-    vl = vpy * fx_ - vpx * fy_
-    if pen > 0.0:
-        load = kz * pen - cz * vpz
-        if load < 0.0:
+    rho, t, kz, cz, forces, f_rr = k
+    sqrt, atan2, asin = math.sqrt, math.atan2, math.asin
+    floor, spin_rate = KAPPA_SPEED_FLOOR, SPIN_SIGN_RATE
+    z0 = float(z0)
+
+    def tyre(ls, spin):
+        c = ls[0]
+        x, y, z, w = ls[5]
+        ax = 2.0 * (x * y - z * w)
+        ay = 1.0 - 2.0 * (x * x + z * z)
+        az = 2.0 * (y * z + x * w)
+        h = sqrt(ax * ax + ay * ay)
+        ih = 1.0 / h
+        fx_, fy_ = ay * ih, -ax * ih              # forward f; lateral l = (−f_y, f_x, 0)
+        s = rho * ih * az
+        # patch point on the plane (the contact point P moved up by the penetration)
+        rx, ry = s * ax, s * ay                   # patch − centre
+        cz_ = c[2]
+        pen = z0 - (cz_ - rho * h - t)
+        rz = z0 - cz_
+        v = ls[6]
+        om = ls[7]
+        wx, wy, wz = om[0] - spin * ax, om[1] - spin * ay, om[2] - spin * az
+        vpx = v[0] + wy * rz - wz * ry
+        vpy = v[1] + wz * rx - wx * rz
+        vpz = v[2] + wx * ry - wy * rx
+        vf = vpx * fx_ + vpy * fy_
+        vl = vpy * fx_ - vpx * fy_
+        if pen > 0.0:
+            load = kz * pen - cz * vpz
+            if load < 0.0:
+                load = 0.0
+        else:
             load = 0.0
-    else:
-        load = 0.0
-    axr_f = (ay * rz - az * ry) * fx_ + (az * rx - ax * rz) * fy_
-    kappa = -(vf + spin * axr_f) / (vf if vf > KAPPA_SPEED_FLOOR else
-                                    (-vf if -vf > KAPPA_SPEED_FLOOR else KAPPA_SPEED_FLOOR))
-    slip = math.atan2(-vl, vf)
-    gamma = math.asin(-az if -1.0 <= az <= 1.0 else (-1.0 if az > 0.0 else 1.0))
-    fxl, fyl, mz = _tyre_forces(p, slip, gamma, load, kappa)
-    m_rr = f_rr * load * (-axr_f if axr_f < 0.0 else axr_f)
-    if -SPIN_SIGN_RATE < spin < SPIN_SIGN_RATE:
-        m_rr *= spin / SPIN_SIGN_RATE
-    elif spin < 0.0:
-        m_rr = -m_rr
-    return ((fxl * fx_ - fyl * fy_, fxl * fy_ + fyl * fx_, load),
-            (c[0] + rx, c[1] + ry, z0), (-m_rr * ax, -m_rr * ay, mz - m_rr * az),
-            (vpx, vpy, vpz), (ax, ay, az), (fx_, fy_, 0.0), load, fxl, fyl, slip, gamma)
+        axr_f = (ay * rz - az * ry) * fx_ + (az * rx - ax * rz) * fy_
+        kappa = -(vf + spin * axr_f) / (vf if vf > floor else
+                                        (-vf if -vf > floor else floor))
+        slip = atan2(-vl, vf)
+        gamma = asin(-az if -1.0 <= az <= 1.0 else (-1.0 if az > 0.0 else 1.0))
+        fxl, fyl, mz = forces(slip, gamma, load, kappa)
+        m_rr = f_rr * load * (-axr_f if axr_f < 0.0 else axr_f)
+        if -spin_rate < spin < spin_rate:
+            m_rr *= spin / spin_rate
+        elif spin < 0.0:
+            m_rr = -m_rr
+        return ((fxl * fx_ - fyl * fy_, fxl * fy_ + fyl * fx_, load),
+                (c[0] + rx, c[1] + ry, z0), (-m_rr * ax, -m_rr * ay, mz - m_rr * az),
+                (vpx, vpy, vpz), (ax, ay, az), (fx_, fy_, 0.0), load, fxl, fyl, slip, gamma)
+
+    return tyre
 
 
-def _tyres_flat(lf, sf, kf, lr, sr, kr, z0):
-    """Both wheels on the plane z = ``z0``: ``(front, rear)`` of :func:`_tyre_flat`."""
-    return _tyre_flat(lf, sf, kf, z0), _tyre_flat(lr, sr, kr, z0)
-
-
-def _finite_row(hist, i) -> bool:
-    for v in hist.values():
-        if not math.isfinite(v[i]):
-            return False
-    return True
+def _tyre_flat(ls, spin, k, z0):
+    """:func:`_tyre` on the horizontal plane z = ``z0`` (the step loop's :func:`_flat_wheel`)."""
+    return _flat_wheel(k, z0)(ls, spin)
 
 
 def _energy(engine: _Engine):
@@ -1137,76 +1154,87 @@ def _energy(engine: _Engine):
     return ke, pe, h
 
 
-def _record(hist, i, t, engine, tf, tr, d, steer, steer_torque, drive_torque, r, v, roll_left,
-            ctrl, centre, pe0):
-    """Store one history sample (into-turn signs)."""
-    states = engine.link_states()
-    c = engine.client
-    # rear frame attitude: pitch from its x and z axes, yaw rate from its angular velocity
-    pos, orn, lin, ang = states["rear_frame"]
-    _, q = c.multiplyTransforms(pos, orn, *engine.base_inertial_inv)
-    x, y, z, w = q
-    x_z = 2.0 * (x * z - y * w)
-    z_z = 1.0 - 2.0 * (x * x + y * y)
-    pitch = math.atan2(-x_z, z_z)
-    yaw_rate = d * ang[2]
-    # kinematic steer: angle from the rear to the front contact's forward direction
-    fr, ff = tr[5], tf[5]
-    kin = math.atan2(fr[0] * ff[1] - fr[1] * ff[0], fr[0] * ff[0] + fr[1] * ff[1])
-    # total CoM, its velocity, and the energies
-    mass = 0.0
-    cm = [0.0, 0.0, 0.0]
-    cv = [0.0, 0.0, 0.0]
-    ke = pe = 0.0
-    g = engine.bike.gravity
-    for name, (p_, o_, l_, a_) in states.items():
-        m = engine.masses[name]
-        mass += m
-        for k in range(3):
-            cm[k] += m * p_[k]
-            cv[k] += m * l_[k]
-        # rotational energy in the principal (inertial) frame: ω_local = R^T ω
-        ox, oy, oz, ow = o_
-        R = ((1 - 2 * (oy * oy + oz * oz), 2 * (ox * oy - oz * ow), 2 * (ox * oz + oy * ow)),
-             (2 * (ox * oy + oz * ow), 1 - 2 * (ox * ox + oz * oz), 2 * (oy * oz - ox * ow)),
-             (2 * (ox * oz - oy * ow), 2 * (oy * oz + ox * ow), 1 - 2 * (ox * ox + oy * oy)))
-        inert = engine.local_inertia[name]
-        rot = 0.0
-        for k in range(3):
-            wl = R[0][k] * a_[0] + R[1][k] * a_[1] + R[2][k] * a_[2]
-            rot += inert[k] * wl * wl
-        ke += 0.5 * (m * (l_[0] ** 2 + l_[1] ** 2 + l_[2] ** 2) + rot)
-        pe += m * g * p_[2]
-    com_r = math.hypot(cm[0] / mass - centre[0], cm[1] / mass - centre[1])
-    com_v = math.hypot(cv[0] / mass, cv[1] / mass)
-    row = hist
-    row["t"][i] = t
-    row["roll"][i] = d * roll_left
-    row["steer"][i] = d * steer
-    row["kinematic_steer"][i] = d * kin
-    row["pitch"][i] = pitch
-    row["slip_front"][i] = d * tf[9]
-    row["slip_rear"][i] = d * tr[9]
-    row["camber_front"][i] = d * tf[10]
-    row["camber_rear"][i] = d * tr[10]
-    row["normal_load_front"][i] = tf[6]
-    row["normal_load_rear"][i] = tr[6]
-    row["lateral_force_front"][i] = d * tf[8]
-    row["lateral_force_rear"][i] = d * tr[8]
-    row["longitudinal_force_front"][i] = tf[7]
-    row["drive_force"][i] = tr[7]
-    row["drive_torque"][i] = drive_torque
-    row["steer_torque"][i] = steer_torque
-    row["yaw_rate"][i] = yaw_rate
-    row["lateral_accel"][i] = yaw_rate * v
-    row["radius"][i] = r
-    row["speed"][i] = v
-    row["com_radius"][i] = com_r
-    row["com_speed"][i] = com_v
-    row["roll_target"][i] = ctrl.roll_target
-    row["steer_command"][i] = ctrl.steer_command
-    row["kinetic_energy"][i] = ke
-    row["total_energy"][i] = ke + pe - pe0
+#: Order of a history row (:class:`_Sampler`): ``t``, :data:`STATE_KEYS`, :data:`EXTRA_KEYS`.
+ROW_KEYS = ("t",) + STATE_KEYS + EXTRA_KEYS
+
+
+class _Sampler:
+    """One history row (into-turn signs) from the step's tyre results and the whole body.
+
+    Called every ``record_every``; reads every link's state with one ``getLinkStates`` call
+    (and the base's pose and velocity) and returns the row as a tuple in :data:`ROW_KEYS`
+    order.
+    """
+
+    def __init__(self, engine: _Engine, pe0: float):
+        pb = engine.pb
+        self.get_base_pose = pb.getBasePositionAndOrientation
+        self.get_base_velocity = pb.getBaseVelocity
+        self.get_links = pb.getLinkStates
+        self.transform = pb.multiplyTransforms
+        self.cid, self.body = engine.cid, engine.body
+        names = [n for n in engine.link if n != "rear_frame"]
+        self.ids = [engine.link[n] for n in names]
+        self.bodies = tuple((engine.masses[n], tuple(engine.local_inertia[n]))
+                            for n in ["rear_frame"] + names)
+        self.inv_pos, self.inv_orn = engine.base_inertial_inv
+        self.g = engine.bike.gravity
+        self.pe0 = pe0
+
+    def __call__(self, t, tf, tr, d, steer, steer_torque, drive_torque, r, v, roll_left, ctrl,
+                 cx, cy) -> tuple:
+        cid, body = self.cid, self.body
+        pos, orn = self.get_base_pose(body, cid)
+        lin, ang = self.get_base_velocity(body, cid)
+        # rear frame attitude: pitch from its x and z axes, yaw rate from its angular velocity
+        _, q = self.transform(pos, orn, self.inv_pos, self.inv_orn, cid)
+        x, y, z, w = q
+        x_z = 2.0 * (x * z - y * w)
+        z_z = 1.0 - 2.0 * (x * x + y * y)
+        pitch = math.atan2(-x_z, z_z)
+        yaw_rate = d * ang[2]
+        # kinematic steer: angle from the rear to the front contact's forward direction
+        fr, ff = tr[5], tf[5]
+        kin = math.atan2(fr[0] * ff[1] - fr[1] * ff[0], fr[0] * ff[0] + fr[1] * ff[1])
+        # total CoM, its velocity, and the energies
+        states = [(pos, orn, lin, ang)]
+        for s in self.get_links(body, self.ids, 1, 1, cid):
+            states.append((s[0], s[1], s[6], s[7]))
+        mass = cmx = cmy = cvx = cvy = ke = pe = 0.0
+        g = self.g
+        for (m, inert), (p_, o_, l_, a_) in zip(self.bodies, states):
+            mass += m
+            cmx += m * p_[0]
+            cmy += m * p_[1]
+            cvx += m * l_[0]
+            cvy += m * l_[1]
+            # rotational energy in the principal (inertial) frame: ω_local = R^T ω
+            ox, oy, oz, ow = o_
+            a0, a1, a2 = a_
+            w0 = (1 - 2 * (oy * oy + oz * oz)) * a0 + 2 * (ox * oy + oz * ow) * a1 \
+                + 2 * (ox * oz - oy * ow) * a2
+            w1 = 2 * (ox * oy - oz * ow) * a0 + (1 - 2 * (ox * ox + oz * oz)) * a1 \
+                + 2 * (oy * oz + ox * ow) * a2
+            w2 = 2 * (ox * oz + oy * ow) * a0 + 2 * (oy * oz - ox * ow) * a1 \
+                + (1 - 2 * (ox * ox + oy * oy)) * a2
+            rot = inert[0] * w0 * w0 + inert[1] * w1 * w1 + inert[2] * w2 * w2
+            ke += 0.5 * (m * (l_[0] * l_[0] + l_[1] * l_[1] + l_[2] * l_[2]) + rot)
+            pe += m * g * p_[2]
+        com_r = math.hypot(cmx / mass - cx, cmy / mass - cy)
+        com_v = math.hypot(cvx / mass, cvy / mass)
+        return (t, d * roll_left, d * steer, d * kin, pitch,
+                d * tf[9], d * tr[9], d * tf[10], d * tr[10], tf[6], tr[6],
+                d * tf[8], d * tr[8], tf[7], tr[7], drive_torque, steer_torque,
+                yaw_rate, yaw_rate * v, r, v, com_r, com_v,
+                ctrl.roll_target, ctrl.steer_command, ke, ke + pe - self.pe0)
+
+
+assert ROW_KEYS == ("t", "roll", "steer", "kinematic_steer", "pitch", "slip_front", "slip_rear",
+                    "camber_front", "camber_rear", "normal_load_front", "normal_load_rear",
+                    "lateral_force_front", "lateral_force_rear", "longitudinal_force_front",
+                    "drive_force", "drive_torque", "steer_torque", "yaw_rate", "lateral_accel",
+                    "radius", "speed", "com_radius", "com_speed", "roll_target",
+                    "steer_command", "kinetic_energy", "total_energy")
 
 
 # --------------------------------------------------------------------------------------------

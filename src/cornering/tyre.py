@@ -86,6 +86,8 @@ __all__ = [
     "seed_front",
     "seed_rear",
     "twisting_moment",
+    "tyre_forces_float",
+    "tyre_forces_kernel",
     "tyre_params_from_mapping",
 ]
 
@@ -683,3 +685,57 @@ def tyre_forces_float(p: TyreParams, slip: float, camber: float, load: float,
     fy = _lateral_force_impl(p, slip, camber, load, fx, _FLOAT)
     mz = -_trail_impl(p, slip, _FLOAT) * fy + _twisting_impl(p, camber, load, _FLOAT)
     return fx, fy, mz
+
+
+def tyre_forces_kernel(p: TyreParams):
+    """A fast float-only :func:`tyre_forces_float` for one tyre: parameters bound once.
+
+    The returned function ``forces(slip, camber, load, kappa) -> (F_x, F_y, M_z)`` evaluates
+    the same formulas as :func:`tyre_forces_float` with every parameter (and the constants
+    ``d1 N0`` and ``B_x``) pre-extracted into closure variables and the backend calls written
+    as :mod:`math` functions and conditional expressions, so one call costs about a third of
+    :func:`tyre_forces_float` (no attribute look-ups, no backend namespace, one Python call
+    instead of four). Every operation is the reference's in the same order (``max(a, b)`` as
+    ``b if b > a else a``, which is what the builtin does, NaN included), so the results are
+    the reference's to round-off; ``tests/test_tyre.py`` checks them on random inputs.
+
+    Parameters
+    ----------
+    p : TyreParams
+        The tyre.
+
+    Returns
+    -------
+    callable
+        ``forces(slip [rad], camber [rad], load [N], kappa) -> (F_x [N], F_y [N], M_z [N·m])``
+        for Python floats (signs and frame as in the module docstring).
+    """
+    sin, atan, sqrt = math.sin, math.atan, math.sqrt
+    long_peak, long_c = p.long_peak, p.long_shape_c
+    bx = p.long_stiffness / (p.long_shape_c * p.long_peak)
+    d1n0, d2, n0 = p.d1 * p.nominal_load_N, p.d2, p.nominal_load_N
+    d4, d5, d6, d7 = p.d4, p.d5, p.d6, p.d7
+    shape_c, ratio = p.shape_c, p.camber_ratio
+    trail0, slip_max, twist = p.trail0_m, p.slip_max_rad, p.twist_coeff_m_per_rad
+    c_floor, d0_floor = _STIFFNESS_FLOOR_N_PER_RAD, _D0_FLOOR_N
+    e_floor2 = ELLIPSE_FLOOR * ELLIPSE_FLOOR
+
+    def forces(slip: float, camber: float, load: float, kappa: float) -> tuple:
+        n = load * 1.0
+        n = 0.0 if 0.0 > n else n                          # max(load, 0)
+        fx = long_peak * n * sin(long_c * atan(bx * kappa))
+        g2 = camber * camber
+        c0 = d1n0 + d2 * (n - n0)
+        c_lambda = (c_floor if c_floor > c0 else c0) / (1.0 + d5 * g2)
+        d0 = d4 * n / (1.0 + d7 * g2)
+        d0_div = d0_floor if d0_floor > d0 else d0
+        q = fx / d0_div
+        e2 = 1.0 - q * q
+        e = sqrt(e_floor2 if e_floor2 > e2 else e2)
+        sv0 = d6 * n * camber
+        x = (c_lambda * (slip + ratio * camber) / e - sv0 * e) / (shape_c * d0_div)
+        fy = e * (d0 * sin(shape_c * atan(x)) + sv0)
+        tr = 1.0 - abs(slip) / slip_max
+        return fx, fy, -(trail0 * (0.0 if 0.0 > tr else tr)) * fy + twist * n * camber
+
+    return forces
