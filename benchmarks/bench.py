@@ -4,7 +4,8 @@ Usage::
 
     python benchmarks/bench.py            # solver and map
     python benchmarks/bench.py --sim      # also the simulation
-    python benchmarks/bench.py --quick    # naive map loop on a quarter of the grid
+    python benchmarks/bench.py --quick    # naive map loop on a quarter of the grid; one
+                                          # repeat of each simulated settle
 
 Machines here are noisy: every figure is the median of several repeats, and the headline numbers
 are ratios against a baseline timed in the same process.
@@ -13,6 +14,7 @@ are ratios against a baseline timed in the same process.
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 
@@ -57,47 +59,173 @@ def bench_solver(quick: bool):
     print(f"  one map costs as much as {t_map / t_one:.0f} single solves")
 
 
-def bench_sim():
-    import pybullet as pb
-    from pybullet_utils.bullet_client import BulletClient
+def _bare_steps_per_second(bike, dt, substeps=1, n=20000, repeat=5):
+    """Bare ``stepSimulation`` of the same URDF with the same engine settings, no callback:
+    integrator steps of ``dt`` per wall second (median of ``repeat``), stepping ``substeps``
+    per call as the simulation does."""
+    from cornering.simulation import _Engine
+    eng = _Engine(bike, dt, bike.gravity, False, substeps=substeps)
+    try:
+        step, cid = eng.pb.stepSimulation, eng.cid
+        calls = max(1, n // substeps)
 
+        def run():
+            for _ in range(calls):
+                step(cid)
+        t, _ = timed(run, repeat=repeat)
+        return calls * substeps / t
+    finally:
+        eng.close()
+
+
+def _profile_step(bike, config, n=20000):
+    """Cost of each part of one tyre-and-controller step [µs], timed in isolation at a
+    rolling state (each call repeated ``n`` times; the best of three)."""
+    from cornering import simulation as S
+    from cornering.controller import RiderController, default_gains
+    from cornering.settle import SettleThresholds, check_settled
+    eng = S._Engine(bike, config.dt, bike.gravity, False, substeps=config.substeps)
+    try:
+        pb, cid, body = eng.pb, eng.cid, eng.body
+        S._start(bike, 50.0, 20.0, 1.0, config, eng)
+        for _ in range(1000):
+            pb.stepSimulation(cid)
+        fw, rw = eng.link["front_wheel"], eng.link["rear_wheel"]
+        joints = [eng.joint[k] for k in ("steer", "front_axle", "rear_axle")]
+        fk = S._wheel_constants(bike.front_wheel, config)
+        rk = S._wheel_constants(bike.rear_wheel, config)
+        front, rear = S._flat_wheel(fk, 0.0), S._flat_wheel(rk, 0.0)
+        ls = pb.getLinkStates(body, [fw, rw], 1, 1, cid)
+        js = pb.getJointStates(body, joints, cid)
+        tf, tr = front(ls[0], js[1][1]), rear(ls[1], js[2][1])
+        W, TQ = pb.WORLD_FRAME, pb.TORQUE_CONTROL
+        gains = default_gains(radius=50.0, speed=20.0, wheelbase=bike.wheelbase,
+                              mass=bike.mass, rear_radius=bike.rear_wheel.radius,
+                              spin_inertia_sum=1.0, rolling_resistance=0.015,
+                              gravity=bike.gravity, steer_inertia=S.steer_axis_inertia(bike))
+        ctrl = RiderController(50.0, 20.0, gains)
+        sampler = S._Sampler(eng, 0.0)
+        buf = np.random.default_rng(0).random((400, len(S.ROW_KEYS)))
+        hist = {k: buf[:, j] for j, k in enumerate(S.ROW_KEYS)}
+        h = config.dt * config.substeps
+        stride = max(1, int(round(config.record_every / h)))
+        window = int(round(config.settle_window / config.record_every))
+        check_stride = stride * max(1, int(round(0.1 / (stride * h))))
+        parts = [
+            ("stepSimulation (all substeps)", 1, lambda: pb.stepSimulation(cid)),
+            ("getLinkStates (2 wheels)", 1, lambda: pb.getLinkStates(body, [fw, rw], 1, 1, cid)),
+            ("getJointStates (3 joints)", 1, lambda: pb.getJointStates(body, joints, cid)),
+            ("tyres (2 wheels, contact + law)", 1,
+             lambda: (front(ls[0], js[1][1]), rear(ls[1], js[2][1]))),
+            ("  of which the tyre law (2 calls)", 0,
+             lambda: (fk[4](0.01, 0.7, 1000.0, 1e-3), rk[4](0.01, 0.7, 1400.0, 1e-3))),
+            ("apply forces and torques (4 calls)", 1,
+             lambda: (pb.applyExternalForce(body, fw, tf[0], tf[1], W, cid),
+                      pb.applyExternalTorque(body, fw, tf[2], W, cid),
+                      pb.applyExternalForce(body, rw, tr[0], tr[1], W, cid),
+                      pb.applyExternalTorque(body, rw, tr[2], W, cid))),
+            ("joint torques (1 call)", 1,
+             lambda: pb.setJointMotorControlArray(body, joints[::2], TQ, forces=[1.0, 2.0],
+                                                  physicsClientId=cid)),
+            ("controller update", 1, lambda: ctrl.update(0.7, 0.0, 5e-3, 0.0, 50.0, 0.0, 20.0, h)),
+            (f"history sample (every {stride} steps)", 1.0 / stride,
+             lambda: sampler(0.0, tf, tr, 1.0, 0.0, 0.0, 0.0, 50.0, 20.0, 0.7, ctrl, 0.0, 50.0)),
+            (f"settle check (every {check_stride} steps)", 1.0 / check_stride,
+             lambda: check_settled(hist, 0, window, 50.0, 20.0, SettleThresholds())),
+        ]
+        out = []
+        for name, weight, fn in parts:
+            m = max(200, int(n * min(1.0, weight or 1.0)))
+            best = math.inf
+            for _ in range(3):
+                t0 = time.perf_counter()
+                for _ in range(m):
+                    fn()
+                best = min(best, (time.perf_counter() - t0) / m)
+            out.append((name, weight, best * 1e6))
+        return out
+    finally:
+        eng.close()
+
+
+def _settled_answer(bike, config, repeat):
+    """Venox R = 50 m, V = 20 m/s from the simple guess until settled; compared with the solver
+    (with the simulation's radial tyre stiffness). Each of ``repeat`` runs is preceded by a
+    bare-engine timing at the same dt and substeps, so every ratio is of two timings taken
+    moments apart; medians are reported."""
+    from cornering.compare import compare_states, solver_state
+    from cornering.simulation import TYRE_STIFFNESS, simulate_turn
+    from cornering.steady import solve_turn
+    runs, bare = [], []
+    for _ in range(repeat):
+        bare.append(_bare_steps_per_second(bike, config.dt, config.substeps, n=10000, repeat=3))
+        runs.append(simulate_turn(bike, 50.0, 20.0, config=config))
+    run = runs[-1]
+    sol = solve_turn(bike, 50.0, 20.0, tyre_stiffness=TYRE_STIFFNESS)
+    checks = compare_states(run.state, solver_state(sol))
+    worst = max(checks, key=lambda c: abs(c.error) / c.allowed)
+    rates = [r.diagnostics["steps_per_wall_second"] for r in runs]
+    return dict(
+        run=run, wall=statistics.median(r.wall_time for r in runs),
+        loop_rate=statistics.median(rates), bare=statistics.median(bare),
+        cost_ratio=statistics.median(b / r for b, r in zip(bare, rates)),
+        rtf=statistics.median(r.diagnostics["realtime_factor"] for r in runs),
+        passed=run.settled and all(c.passed for c in checks),
+        worst=abs(worst.error) / worst.allowed, worst_q=worst.quantity)
+
+
+def bench_sim(quick: bool = False):
+    """Simulation step against the bare engine, and the wall time to a settled answer."""
     from cornering.params import load_bike
-    from cornering.simulation import SimConfig, simulate_turn
+    from cornering.simulation import SimConfig
 
     bike = load_bike("venox")
-    # baseline: the bare engine stepping the same URDF, no callback, in this process
-    from urdf_gen import build_urdf
-    import os
-    import tempfile
-    client = BulletClient(connection_mode=pb.DIRECT)
-    fd, path = tempfile.mkstemp(suffix=".urdf")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(build_urdf(bike))
-    body = client.loadURDF(path, flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER)
-    os.unlink(path)
-    client.setTimeStep(0.0005)
-    n = 20000
-    t0 = time.perf_counter()
-    for _ in range(n):
-        client.stepSimulation()
-    t_bare = (time.perf_counter() - t0) / n
-    client.disconnect()
-    del body
+    chosen = SimConfig()
+    previous = SimConfig(dt=5.0e-4, substeps=1)
+    repeat = 1 if quick else 3
+    dt, k = chosen.dt, chosen.substeps
+    print(f"simulation, Venox URDF; chosen configuration dt = {dt * 1e3:g} ms, "
+          f"substeps = {k} (tyres and controller every {dt * k * 1e3:g} ms)")
+    bare = _bare_steps_per_second(bike, dt)
+    bare_sub = _bare_steps_per_second(bike, dt, k) if k > 1 else bare
+    bare_ref = bare if dt == 5.0e-4 else _bare_steps_per_second(bike, 5.0e-4)
+    print(f"  bare stepSimulation at dt {dt * 1e3:g} ms: {bare:,.0f} steps/s "
+          f"= {bare * dt:.0f}x real time")
+    if k > 1:
+        print(f"  bare stepSimulation at dt {dt * 1e3:g} ms, {k} substeps per call: "
+              f"{bare_sub:,.0f} steps/s = {bare_sub * dt:.0f}x real time (the floor)")
+    if dt != 5.0e-4:
+        print(f"  bare stepSimulation at dt 0.5 ms: {bare_ref:,.0f} steps/s")
 
-    cfg = SimConfig(duration=6.0, settle_window=2.0)
-    run = simulate_turn(bike, 50.0, 20.0, config=cfg)
-    rtf = run.diagnostics["realtime_factor"]          # step loop only
-    per_step = cfg.dt / rtf
-    print(f"bare pybullet step (Venox URDF, dt 0.5 ms): {t_bare * 1e6:.1f} us "
-          f"= {0.0005 / t_bare:.0f}x real time")
-    print(f"full simulation step (tyres, controller, logging): {per_step * 1e6:.1f} us "
-          f"= {rtf:.1f}x real time in the step loop, "
-          f"{run.diagnostics['realtime_factor_overall']:.1f}x with set-up")
-    print(f"  overhead of our per-step code over the bare engine: {per_step / t_bare:.1f}x")
-    full = simulate_turn(bike, 50.0, 20.0)
-    print(f"Venox R = 50 m, V = 20 m/s from the simple guess: {full.reason} after "
-          f"{full.settle_time if full.settle_time else full.sim_time:.1f} s simulated, "
-          f"{full.wall_time:.1f} s wall")
+    print("  per-step profile of the chosen configuration [us per tyre-and-controller step]:")
+    total = 0.0
+    for name, weight, us in _profile_step(bike, chosen):
+        if weight:
+            total += weight * us
+        share = f"{weight * us:6.2f}" if weight else "      "
+        print(f"    {name:40s} {us:6.2f} per call {share} per step")
+    print(f"    {'sum of the parts':40s}        {total:13.2f} per step "
+          f"= {total / k:.2f} per {dt * 1e3:g} ms physics step")
+
+    for label, cfg in (("chosen", chosen), ("previous", previous)):
+        a = _settled_answer(bike, cfg, repeat)
+        run = a["run"]
+        step_us = 1e6 / a["loop_rate"]
+        print(f"  {label} (dt {cfg.dt * 1e3:g} ms, substeps {cfg.substeps}): our step loop "
+              f"{a['loop_rate']:,.0f} physics steps/s ({step_us:.1f} us each) beside bare "
+              f"stepSimulation {a['bare']:,.0f} steps/s at the same dt and substeps: "
+              f"{a['cost_ratio']:.2f}x the bare step's cost; {a['rtf']:.1f}x real time")
+        settled = f"settled at {run.settle_time:.2f} s simulated" if run.settled else \
+            f"NOT settled ({run.reason})"
+        print(f"    Venox R = 50 m, V = 20 m/s from the simple guess: {settled}, wall "
+              f"{a['wall']:.2f} s (median of {repeat}); against the solver: "
+              f"{'PASS' if a['passed'] else 'FAIL'}, worst {a['worst']:.3f} of its tolerance "
+              f"({a['worst_q']})")
+        if label == "chosen":
+            chosen_a = a
+    print(f"  same-run gain of the chosen over the previous configuration: wall time to the "
+          f"settled answer {a['wall'] / chosen_a['wall']:.2f}x, step loop "
+          f"{chosen_a['rtf'] / a['rtf']:.2f}x")
 
 
 def main():
@@ -108,7 +236,7 @@ def main():
     np.seterr(all="ignore")
     bench_solver(a.quick)
     if a.sim:
-        bench_sim()
+        bench_sim(a.quick)
 
 
 if __name__ == "__main__":

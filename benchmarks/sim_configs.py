@@ -8,6 +8,7 @@ it passes and its worst error as a fraction of the tolerance: of the validator's
 raw continuation at dt and of the one at dt/2.
 
     python benchmarks/sim_configs.py --dt 0.0005 --substeps 2 --jobs 2 --csv out.csv
+    python benchmarks/sim_configs.py                 # the defaults: 0.5 ms, substeps automatic
 
 ``--allow-dt`` raises the simulation's time-step guard (``MAX_DT``) for this process only, to
 measure steps above it. Wall times are not comparable across processes on a loaded machine;
@@ -31,7 +32,7 @@ def _configure(dt, substeps, allow_dt):
     import cornering.simulation as sim
     if allow_dt:
         sim.MAX_DT = max(sim.MAX_DT, allow_dt)
-    if not getattr(api.simulate, "_patched", False):
+    if substeps is not None and not getattr(api.simulate, "_patched", False):
         orig = api.simulate
         patched = functools.partial(orig, substeps=substeps)
         patched._patched = True
@@ -64,7 +65,10 @@ def _one(args):
         if r is not None:
             sim_time += r.sim_time * (2 if tag == "half" else 1)
             row[f"{tag}_time_s"] = round(r.sim_time, 2)
-    row["sim_cost_s"] = round(sim_time, 2)    # simulated seconds, the dt/2 run counted twice
+    row["sim_cost_s"] = round(sim_time, 2)
+    if o.run is not None:
+        row["substeps"] = o.run.diagnostics.get("substeps")
+        row["spin_mode_step"] = round(o.run.diagnostics.get("spin_mode_step", math.nan), 3)    # simulated seconds, the dt/2 run counted twice
     if o.analytic is not None:
         ref = solver_state(o.analytic)
         for tag, r in (("raw_dt", o.run_cont), ("raw_half", o.run_half)):
@@ -77,12 +81,14 @@ def _one(args):
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--dt", type=float, default=0.0005)
-    ap.add_argument("--substeps", type=int, default=1)
+    ap.add_argument("--substeps", default="auto",
+                    help="a whole number, or 'auto' for SimConfig's choice (substeps=None)")
     ap.add_argument("--allow-dt", type=float, default=0.0)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--only", default="", help="comma-separated scenario names")
     ap.add_argument("--csv", default="")
     a = ap.parse_args()
+    a.substeps = None if a.substeps == "auto" else int(a.substeps)
     from cornering.scenario import load_scenarios, scenario_files
     scs = [s for f in scenario_files() for s in load_scenarios(f)]
     if a.only:
@@ -99,11 +105,12 @@ def main():
     for r in rows:
         print(f"{r['scenario']:34s} {'PASS' if r['passed'] else 'FAIL'} {r['estimate']:12s} "
               f"worst {r['worst']:.3f} ({r['worst_q']}) raw dt {r.get('worst_raw_dt', math.nan):.3f}"
-              f" raw dt/2 {r.get('worst_raw_half', math.nan):.3f} sim {r['sim_cost_s']:.1f} s "
+              f" raw dt/2 {r.get('worst_raw_half', math.nan):.3f} k {r.get('substeps')} "
+              f"λh {r.get('spin_mode_step', math.nan):.2f} sim {r['sim_cost_s']:.1f} s "
               f"wall {r['wall_s']:.1f} s {'' if r['passed'] else r['reason']}")
     n_pass = sum(r["passed"] for r in rows)
     worst = max(rows, key=lambda r: r["worst"])
-    print(f"dt {a.dt * 1e3:g} ms, substeps {a.substeps}: {n_pass}/{len(rows)} pass; worst "
+    print(f"dt {a.dt * 1e3:g} ms, substeps {a.substeps or 'auto'}: {n_pass}/{len(rows)} pass; worst "
           f"{worst['worst']:.3f} of tolerance ({worst['worst_q']}, {worst['scenario']}); "
           f"raw at dt worst {max(r.get('worst_raw_dt', math.inf) for r in rows):.3f}; "
           f"simulated {sum(r['sim_cost_s'] for r in rows):.0f} s (dt/2 counted twice); "

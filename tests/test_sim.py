@@ -72,6 +72,76 @@ def test_time_step_above_half_a_millisecond_is_refused():
         free_flight(load_bike("venox"), 0.1, dt=1e-3)
 
 
+@pytest.mark.parametrize("substeps", [2, 3])
+def test_substeps_hold_the_loads_through_the_integrator_steps(substeps):
+    """One pybullet step of ``substeps × dt`` (numSubSteps) is exactly ``substeps`` steps of dt
+    with the same loads re-applied before each: external forces (as force and torque about the
+    link's centre of mass), external torques and joint torques are held, not spent in the
+    first substep. Bitwise, over 20 outer steps of a moving bike."""
+    from cornering.simulation import _Engine, _start
+    bike = load_bike("venox")
+    cfg = SimConfig()
+    finals = []
+    for k, n_outer in ((1, 20 * substeps), (substeps, 20)):
+        eng = _Engine(bike, cfg.dt, bike.gravity, False, substeps=k)
+        try:
+            _start(bike, 50.0, 20.0, 1.0, cfg, eng)
+            c, body = eng.client, eng.body
+            fw, rw = eng.link["front_wheel"], eng.link["rear_wheel"]
+            motors = [eng.joint["steer"], eng.joint["rear_axle"]]
+            for _ in range(n_outer):
+                com = c.getLinkState(body, fw, computeForwardKinematics=1)[0]
+                c.applyExternalForce(body, fw, (10.0, 300.0, 1000.0), com, c.WORLD_FRAME)
+                c.applyExternalTorque(body, rw, (3.0, -2.0, 5.0), c.WORLD_FRAME)
+                c.setJointMotorControlArray(body, motors, c.TORQUE_CONTROL, forces=[5.0, 40.0])
+                c.stepSimulation()
+            finals.append((c.getBasePositionAndOrientation(body), c.getBaseVelocity(body),
+                           [s[:2] for s in c.getJointStates(body, list(eng.joint.values()))]))
+        finally:
+            eng.close()
+    assert finals[0] == finals[1]
+    # and the loads did act: the steering torque set the steer joint turning
+    assert abs(finals[1][2][0][1]) > 0.1
+
+
+def test_automatic_substeps_follow_the_spin_mode():
+    """substeps=None holds the tyre forces as long as the fastest wheel-spin mode allows
+    (λ·h ≤ SPIN_MODE_LIMIT), at most AUTO_MAX_SUBSTEPS: the light bicycle wheel at walking pace
+    gets no hold, a motorcycle at speed the longest."""
+    from cornering.simulation import (AUTO_MAX_SUBSTEPS, SPIN_MODE_LIMIT, auto_substeps,
+                                      spin_mode_rate)
+    whipple, venox = load_bike("whipple"), load_bike("venox")
+    assert spin_mode_rate(whipple, 5.0) == pytest.approx(1839.0, rel=0.01)
+    assert spin_mode_rate(venox, 20.0) == pytest.approx(129.7, rel=0.01)
+    assert spin_mode_rate(venox, 10.0) == pytest.approx(2 * spin_mode_rate(venox, 20.0))
+    assert auto_substeps(whipple, 5.0, MAX_DT) == 1
+    assert auto_substeps(venox, 20.0, MAX_DT) == AUTO_MAX_SUBSTEPS == 4
+    assert auto_substeps(venox, 3.5, MAX_DT) == 2
+    for bike, v in ((whipple, 5.0), (whipple, 10.0), (venox, 3.5), (venox, 20.0)):
+        k = auto_substeps(bike, v, MAX_DT)
+        assert k == 1 or spin_mode_rate(bike, v) * k * MAX_DT <= SPIN_MODE_LIMIT
+    assert auto_substeps(whipple, 0.5, MAX_DT) == 1         # never below one
+    res = simulate_turn(venox, 50.0, 20.0, config=SimConfig(duration=0.2))
+    assert res.diagnostics["substeps"] == 4
+    assert res.diagnostics["spin_mode_step"] == pytest.approx(129.7 * 4 * MAX_DT, rel=0.01)
+
+
+def test_substeps_config():
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(ValueError, match="substeps"):
+            SimConfig(substeps=bad)
+    with pytest.raises(ValueError, match="record_every"):
+        SimConfig(substeps=4, dt=MAX_DT, record_every=0.0015)
+    res = simulate_turn(load_bike("venox"), 50.0, 20.0,
+                        config=SimConfig(duration=0.5, substeps=2, record_every=0.01))
+    assert res.reason == "time limit", res.detail
+    diag = res.diagnostics
+    assert diag["control_dt"] == pytest.approx(2 * MAX_DT)
+    assert diag["steps"] == 2 * diag["control_steps"] == 2 * (round(0.5 / (2 * MAX_DT)) + 1)
+    np.testing.assert_allclose(np.diff(res.history["t"]), 0.01, atol=1e-12)
+    assert res.sim_time == pytest.approx(0.5)
+
+
 @pytest.mark.parametrize("key", known_bikes())
 def test_every_model_runs_briefly(key):
     """A short run of every model: no crash, no capsize, no divergence, finite state."""
@@ -241,6 +311,9 @@ def test_resume_at_half_the_step_settles_at_once(venox_settled):
     bike, res = venox_settled
     half = simulate_turn(bike, 50.0, 20.0, config=SimConfig(dt=MAX_DT / 2, resume=res))
     assert half.settled, half.detail
+    # the continuation keeps the earlier run's substeps: the hold h halves with dt
+    assert half.diagnostics["substeps"] == res.diagnostics["substeps"]
+    assert half.diagnostics["control_dt"] == pytest.approx(res.diagnostics["control_dt"] / 2)
     assert half.settle_time <= half.config.settle_min_time + 1.0
     for key, (absolute, relative) in TOLERANCES.items():
         a, b = res.state[key], half.state[key]

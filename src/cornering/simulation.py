@@ -98,11 +98,23 @@ from .surface import contact_on_surface
 from urdf_gen import ROTORS, urdf_links
 
 __all__ = ["SimConfig", "SimResult", "FlatSurface", "Surface", "simulate_turn",
-           "render_snapshot", "free_flight", "MAX_DT", "STATE_KEYS"]
+           "render_snapshot", "free_flight", "MAX_DT", "STATE_KEYS", "auto_substeps",
+           "spin_mode_rate"]
 
 #: Largest accepted physics time step [s]: at 1 ms the explicit gyroscopic term makes fast-spinning
 #: wheels gain energy (pybullet-notes.md).
 MAX_DT = 5.0e-4
+#: Largest number of integrator steps per tyre-and-controller update that ``substeps=None``
+#: chooses: at dt = 0.5 ms a hold of 2 ms, the longest measured against the whole
+#: cross-validation set (every scenario whose spin mode allowed it passed, worst raw error at dt
+#: 0.16 of its tolerance).
+AUTO_MAX_SUBSTEPS = 4
+#: ``substeps=None`` keeps λ·h at most this, λ the fastest wheel-spin mode's rate
+#: (:func:`spin_mode_rate`) and h the hold: half the explicit update's stability bound λ·h < 2,
+#: past which the held tyre force makes the wheel spin oscillate with growing amplitude (measured:
+#: every run of the cross-validation set that failed to settle, at holds of 1.25–2 ms, had
+#: λ·h > 2 on one wheel; every run with λ·h < 1.9 settled and passed).
+SPIN_MODE_LIMIT = 1.0
 #: Default radial tyre stiffness [N/m] and damping [N·s/m] (simulation-findings.md, section 4).
 TYRE_STIFFNESS = 2.0e6
 TYRE_DAMPING = 1.2e4
@@ -181,11 +193,15 @@ class SimConfig:
     ----------
     dt : float
         Physics (integrator) step [s], at most :data:`MAX_DT`.
-    substeps : int
-        Integrator steps per tyre-and-controller update: pybullet steps ``dt · substeps`` with
-        ``numSubSteps = substeps``, the tyre forces, joint torques and controller evaluated once
-        per such step and held through its substeps (a zero-order hold; measured bit-identical
-        to ``substeps`` single steps with the same loads re-applied). 1 evaluates them every dt.
+    substeps : int or None
+        Integrator steps per tyre-and-controller update: pybullet steps ``h = dt · substeps``
+        with ``numSubSteps = substeps``; the tyre forces, joint torques and controller are
+        evaluated once per h and held through its substeps (a zero-order hold: bit-identical to
+        ``substeps`` steps of dt with the same loads re-applied, test_sim). 1 evaluates them
+        every dt. None (the default) chooses it from the turn: the largest number up to
+        :data:`AUTO_MAX_SUBSTEPS` that keeps the fastest wheel-spin mode at
+        ``λ h ≤ SPIN_MODE_LIMIT`` (:func:`auto_substeps`); a resumed run keeps the earlier
+        run's, so a continuation at dt/2 halves h too.
     duration : float
         Time limit [s] of simulated time.
     settle_window : float
@@ -217,11 +233,12 @@ class SimConfig:
         Start from the final state of this earlier run of the same bike and turn (base pose and
         velocity, every joint's angle and rate, the controller's integrators, filter and roll
         target, the target circle's centre) instead of the ``init`` pose: a settled run then
-        continues settled, e.g. at another ``dt``. ``init`` is ignored.
+        continues settled, e.g. at another ``dt``. ``init`` is ignored; ``substeps=None``
+        takes the earlier run's.
     """
 
     dt: float = 5.0e-4
-    substeps: int = 1
+    substeps: int | None = None
     duration: float = 60.0
     settle_window: float = 2.0
     settle_min_time: float = 4.0
@@ -242,12 +259,14 @@ class SimConfig:
         if self.dt > MAX_DT * (1.0 + 1e-9):
             raise ValueError(f"dt = {self.dt * 1e3:g} ms is larger than {MAX_DT * 1e3:g} ms: "
                              "fast-spinning wheels gain energy there (pybullet-notes.md)")
-        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) \
-                or self.substeps < 1:
-            raise ValueError(f"substeps must be a whole number >= 1, got {self.substeps!r}")
+        if self.substeps is not None and (isinstance(self.substeps, bool)
+                                          or not isinstance(self.substeps, int)
+                                          or self.substeps < 1):
+            raise ValueError(f"substeps must be a whole number >= 1 or None (automatic), got "
+                             f"{self.substeps!r}")
         if not (self.duration > 0.0):
             raise ValueError(f"duration must be positive, got {self.duration!r}")
-        if not (self.record_every >= self.dt * self.substeps):
+        if not (self.record_every >= self.dt * (self.substeps or 1)):
             raise ValueError(f"record_every ({self.record_every!r} s) must be at least "
                              f"dt·substeps")
         if not (self.settle_window > 0.0 and self.settle_min_time >= 0.0):
@@ -710,6 +729,35 @@ def _wheel_constants(wheel, config: SimConfig):
             tyre_law.tyre_forces_kernel(wheel.tyre), wheel.tyre.rolling_resistance)
 
 
+def spin_mode_rate(bike: Bike, speed: float) -> float:
+    """Rate [1/s] of the fastest wheel-spin mode, over both wheels: ``C_κ r² / (I V)``.
+
+    A wheel's spin relative to rolling decays through the longitudinal slip force, whose slope
+    is ``C_κ = long_stiffness · N`` per unit slip with κ = (ω r − V)/V: a mode of rate
+    ``λ = C_κ r² / (I V)``, I the spin inertia (with a geared rotor's ``gear² I_rotor``), r the
+    wheel radius, N the static load and V the speed (floored as the slip's denominator is). A
+    tyre force computed once per hold h and held (an explicit update) is stable for λ h < 2.
+    Light wheels at low speed are the fast ones: the Whipple bicycle's rear at 5 m/s has
+    λ ≈ 1800 s⁻¹, a motorcycle's at 20 m/s about 130 s⁻¹.
+    """
+    v = max(float(speed), KAPPA_SPEED_FLOOR)
+    rate = 0.0
+    for wheel, load in zip((bike.front_wheel, bike.rear_wheel), bike.static_loads):
+        inertia = wheel.body("w").inertia[1, 1]
+        if wheel.geared_motor:
+            inertia += wheel.motor_gear ** 2 * wheel.motor_inertia
+        rate = max(rate, wheel.tyre.long_stiffness * load * wheel.radius ** 2 / (inertia * v))
+    return rate
+
+
+def auto_substeps(bike: Bike, speed: float, dt: float) -> int:
+    """``substeps=None``: the most integrator steps of ``dt`` per tyre-and-controller update
+    (at most :data:`AUTO_MAX_SUBSTEPS`) with ``spin_mode_rate · dt · substeps ≤ SPIN_MODE_LIMIT``,
+    and at least 1."""
+    k = int(SPIN_MODE_LIMIT / (spin_mode_rate(bike, speed) * dt) * (1.0 + 1e-9))
+    return max(1, min(AUTO_MAX_SUBSTEPS, k))
+
+
 def _is_flat(surface) -> bool:
     """A horizontal plane (the step loop then needs no per-point surface queries)."""
     return surface.__class__ is FlatSurface or surface.__class__ is surfaces.Flat
@@ -767,11 +815,15 @@ def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
                              f"R = {fs['radius']:g} m, V = {fs['speed']:g} m/s; this one is "
                              f"{bike.name}, {turn}, R = {radius:g} m, V = {speed:g} m/s")
     d = 1.0 if turn == "left" else -1.0
+    substeps = config.substeps
+    if substeps is None:
+        earlier = config.resume.final_state.get("substeps") if config.resume else None
+        substeps = earlier or auto_substeps(bike, speed, config.dt)
     wall0 = time.perf_counter()
     engine = _Engine(bike, config.dt, bike.gravity, config.separate_rider, config.gui,
-                     substeps=config.substeps)
+                     substeps=substeps)
     try:
-        return _run(bike, radius, speed, turn, d, config, engine, progress, wall0)
+        return _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps)
     finally:
         engine.close()
 
@@ -798,7 +850,7 @@ def _start(bike, radius, speed, d, config, engine):
     return centre
 
 
-def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
+def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps):
     pb = engine.pb
     cid, body = engine.cid, engine.body
     fw_link, rw_link = engine.link["front_wheel"], engine.link["rear_wheel"]
@@ -826,7 +878,7 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     # ---- time steps and history buffers ---------------------------------------------------
     # h is pybullet's step: the tyre forces, the controller and the joint torques are evaluated
     # once per h and held through its ``substeps`` integrator steps of dt (numSubSteps)
-    h = dt * config.substeps
+    h = dt * substeps
     stride = max(1, int(round(config.record_every / h)))
     n_steps = int(math.ceil(config.duration / h - 1e-9))
     n_rec = n_steps // stride + 2
@@ -960,13 +1012,14 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0):
     joints = {n: c.getJointState(body, j)[0] for n, j in engine.joint.items()}
     final_state = dict(engine.capture(), bike=bike.name, turn=turn, radius=radius, speed=speed,
                        controller=ctrl_before, centre=(float(cx), float(cy), 0.0), dt=dt,
-                       substeps=config.substeps)
+                       substeps=substeps)
     steps = step + 1
     wall = time.perf_counter() - wall0
     diagnostics = dict(
-        steps=steps * config.substeps, control_steps=steps, dt=dt, substeps=config.substeps,
-        control_dt=h, loop_wall_time=loop_wall,
-        steps_per_wall_second=steps * config.substeps / loop_wall if loop_wall > 0 else math.inf,
+        steps=steps * substeps, control_steps=steps, dt=dt, substeps=substeps,
+        control_dt=h, spin_mode_rate=spin_mode_rate(bike, speed),
+        spin_mode_step=spin_mode_rate(bike, speed) * h, loop_wall_time=loop_wall,
+        steps_per_wall_second=steps * substeps / loop_wall if loop_wall > 0 else math.inf,
         realtime_factor=t / loop_wall if loop_wall > 0 else math.inf,
         realtime_factor_overall=t / wall if wall > 0 else math.inf,
         kinetic_energy_initial=ke0, kinetic_energy_final=ke1,
