@@ -99,8 +99,14 @@ def window_stats(series: dict, start: int, stop: int) -> tuple[dict, dict]:
     means, stds = {}, {}
     for k, v in series.items():
         w = np.asarray(v[start:stop], dtype=float)
-        means[k] = float(np.mean(w)) if w.size else math.nan
-        stds[k] = float(np.std(w)) if w.size else math.nan
+        n = w.size
+        if not n:
+            means[k] = stds[k] = math.nan
+            continue
+        m = float(w.sum()) / n                 # np.mean's sum; the dot product is np.std's
+        dev = w - m                            # sum of squares to round-off, at a third of
+        means[k] = m                           # the cost (this runs every settle check)
+        stds[k] = math.sqrt(float(dev.dot(dev)) / n)
     return means, stds
 
 
