@@ -129,7 +129,7 @@ def _profile_step(bike, config, n=20000):
                                                   physicsClientId=cid)),
             ("controller update", 1, lambda: ctrl.update(0.7, 0.0, 5e-3, 0.0, 50.0, 0.0, 20.0, h)),
             (f"history sample (every {stride} steps)", 1.0 / stride,
-             lambda: sampler(0.0, tf, tr, 1.0, 0.0, 0.0, 0.0, 50.0, 20.0, 0.7, ctrl, 0.0, 50.0)),
+             lambda: sampler(0.0, ls[0], ls[1], tf, tr, 1.0, 0.0, 0.0, 0.0, 50.0, 20.0, 0.7, ctrl, 0.0, 50.0)),
             (f"settle check (every {check_stride} steps)", 1.0 / check_stride,
              lambda: check_settled(hist, 0, window, 50.0, 20.0, SettleThresholds())),
         ]
@@ -148,7 +148,7 @@ def _profile_step(bike, config, n=20000):
         eng.close()
 
 
-def _settled_answer(bike, config, repeat):
+def _settled_answer(bike, config, substeps, repeat):
     """Venox R = 50 m, V = 20 m/s from the simple guess until settled; compared with the solver
     (with the simulation's radial tyre stiffness). Each of ``repeat`` runs is preceded by a
     bare-engine timing at the same dt and substeps, so every ratio is of two timings taken
@@ -158,7 +158,7 @@ def _settled_answer(bike, config, repeat):
     from cornering.steady import solve_turn
     runs, bare = [], []
     for _ in range(repeat):
-        bare.append(_bare_steps_per_second(bike, config.dt, config.substeps, n=10000, repeat=3))
+        bare.append(_bare_steps_per_second(bike, config.dt, substeps, n=10000, repeat=3))
         runs.append(simulate_turn(bike, 50.0, 20.0, config=config))
     run = runs[-1]
     sol = solve_turn(bike, 50.0, 20.0, tyre_stiffness=TYRE_STIFFNESS)
@@ -176,16 +176,22 @@ def _settled_answer(bike, config, repeat):
 
 def bench_sim(quick: bool = False):
     """Simulation step against the bare engine, and the wall time to a settled answer."""
+    import dataclasses
+
     from cornering.params import load_bike
-    from cornering.simulation import SimConfig
+    from cornering.simulation import SimConfig, auto_substeps, spin_mode_rate
 
     bike = load_bike("venox")
-    chosen = SimConfig()
-    previous = SimConfig(dt=5.0e-4, substeps=1)
+    chosen = SimConfig()                          # the defaults
+    previous = SimConfig(dt=5.0e-4, substeps=1)   # before issue 6: tyres every 0.5 ms step
     repeat = 1 if quick else 3
-    dt, k = chosen.dt, chosen.substeps
-    print(f"simulation, Venox URDF; chosen configuration dt = {dt * 1e3:g} ms, "
-          f"substeps = {k} (tyres and controller every {dt * k * 1e3:g} ms)")
+    dt = chosen.dt
+    k = chosen.substeps or auto_substeps(bike, 20.0, dt)
+    how = "given" if chosen.substeps else (f"automatic: spin mode {spin_mode_rate(bike, 20.0):.0f}"
+                                           f" 1/s, lambda*h = {spin_mode_rate(bike, 20.0) * dt * k:.2f}")
+    print(f"simulation, Venox URDF, R = 50 m, V = 20 m/s; default configuration dt = "
+          f"{dt * 1e3:g} ms, substeps = {k} ({how}): tyres and controller every "
+          f"{dt * k * 1e3:g} ms")
     bare = _bare_steps_per_second(bike, dt)
     bare_sub = _bare_steps_per_second(bike, dt, k) if k > 1 else bare
     bare_ref = bare if dt == 5.0e-4 else _bare_steps_per_second(bike, 5.0e-4)
@@ -199,7 +205,7 @@ def bench_sim(quick: bool = False):
 
     print("  per-step profile of the chosen configuration [us per tyre-and-controller step]:")
     total = 0.0
-    for name, weight, us in _profile_step(bike, chosen):
+    for name, weight, us in _profile_step(bike, dataclasses.replace(chosen, substeps=k)):
         if weight:
             total += weight * us
         share = f"{weight * us:6.2f}" if weight else "      "
@@ -208,10 +214,10 @@ def bench_sim(quick: bool = False):
           f"= {total / k:.2f} per {dt * 1e3:g} ms physics step")
 
     for label, cfg in (("chosen", chosen), ("previous", previous)):
-        a = _settled_answer(bike, cfg, repeat)
+        a = _settled_answer(bike, cfg, cfg.substeps or k, repeat)
         run = a["run"]
         step_us = 1e6 / a["loop_rate"]
-        print(f"  {label} (dt {cfg.dt * 1e3:g} ms, substeps {cfg.substeps}): our step loop "
+        print(f"  {label} (dt {cfg.dt * 1e3:g} ms, substeps {cfg.substeps or k}): our step loop "
               f"{a['loop_rate']:,.0f} physics steps/s ({step_us:.1f} us each) beside bare "
               f"stepSimulation {a['bare']:,.0f} steps/s at the same dt and substeps: "
               f"{a['cost_ratio']:.2f}x the bare step's cost; {a['rtf']:.1f}x real time")

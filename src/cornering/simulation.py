@@ -977,8 +977,8 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
                   physicsClientId=cid)
 
             if recording:
-                row = sample(t, tf, tr, d, steer, steer_torque, drive_torque, r, v, roll_left,
-                             ctrl, cx, cy)
+                row = sample(t, lf, lr, tf, tr, d, steer, steer_torque, drive_torque, r, v,
+                             roll_left, ctrl, cx, cy)
                 buf[rec] = row
                 rec += 1
                 finite = isfinite(sum(row)) or all(map(isfinite, row))
@@ -1214,9 +1214,9 @@ ROW_KEYS = ("t",) + STATE_KEYS + EXTRA_KEYS
 class _Sampler:
     """One history row (into-turn signs) from the step's tyre results and the whole body.
 
-    Called every ``record_every``; reads every link's state with one ``getLinkStates`` call
-    (and the base's pose and velocity) and returns the row as a tuple in :data:`ROW_KEYS`
-    order.
+    Called every ``record_every`` with the step's wheel link states; reads the other links'
+    states with one ``getLinkStates`` call (and the base's pose and velocity) and returns the row
+    as a tuple in :data:`ROW_KEYS` order.
     """
 
     def __init__(self, engine: _Engine, pe0: float):
@@ -1224,24 +1224,34 @@ class _Sampler:
         self.get_base_pose = pb.getBasePositionAndOrientation
         self.get_base_velocity = pb.getBaseVelocity
         self.get_links = pb.getLinkStates
-        self.transform = pb.multiplyTransforms
         self.cid, self.body = engine.cid, engine.body
         names = [n for n in engine.link if n != "rear_frame"]
-        self.ids = [engine.link[n] for n in names]
+        # the wheels' states come from the step loop (read at the same instant); the other
+        # links' from one call, slotted back in link order so the sums run in a fixed order
+        others = [n for n in names if n not in ("front_wheel", "rear_wheel")]
+        self.ids = [engine.link[n] for n in others]
+        slot = {n: i for i, n in enumerate(others)}
+        self.order = tuple(-1 if n == "front_wheel" else -2 if n == "rear_wheel" else slot[n]
+                           for n in names)
         self.bodies = tuple((engine.masses[n], tuple(engine.local_inertia[n]))
                             for n in ["rear_frame"] + names)
         self.inv_pos, self.inv_orn = engine.base_inertial_inv
         self.g = engine.bike.gravity
         self.pe0 = pe0
 
-    def __call__(self, t, tf, tr, d, steer, steer_torque, drive_torque, r, v, roll_left, ctrl,
-                 cx, cy) -> tuple:
+    def __call__(self, t, lf, lr, tf, tr, d, steer, steer_torque, drive_torque, r, v, roll_left,
+                 ctrl, cx, cy) -> tuple:
         cid, body = self.cid, self.body
         pos, orn = self.get_base_pose(body, cid)
         lin, ang = self.get_base_velocity(body, cid)
-        # rear frame attitude: pitch from its x and z axes, yaw rate from its angular velocity
-        _, q = self.transform(pos, orn, self.inv_pos, self.inv_orn, cid)
-        x, y, z, w = q
+        # rear frame attitude: pitch from its x and z axes, yaw rate from its angular velocity;
+        # the URDF base frame's orientation is the CoM frame's times the inverse inertial one
+        x1, y1, z1, w1 = orn
+        x2, y2, z2, w2 = self.inv_orn
+        x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+        y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+        z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+        w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
         x_z = 2.0 * (x * z - y * w)
         z_z = 1.0 - 2.0 * (x * x + y * y)
         pitch = math.atan2(-x_z, z_z)
@@ -1250,8 +1260,10 @@ class _Sampler:
         fr, ff = tr[5], tf[5]
         kin = math.atan2(fr[0] * ff[1] - fr[1] * ff[0], fr[0] * ff[0] + fr[1] * ff[1])
         # total CoM, its velocity, and the energies
+        others = self.get_links(body, self.ids, 1, 1, cid) if self.ids else ()
         states = [(pos, orn, lin, ang)]
-        for s in self.get_links(body, self.ids, 1, 1, cid):
+        for i in self.order:
+            s = lf if i == -1 else lr if i == -2 else others[i]
             states.append((s[0], s[1], s[6], s[7]))
         mass = cmx = cmy = cvx = cvy = ke = pe = 0.0
         g = self.g
