@@ -43,16 +43,31 @@ part of the wheel link.
 ``SimConfig.resume`` continues an earlier run from its ``SimResult.final_state``: base pose and
 velocity, every joint's angle and rate, the controller's internal state before its last update
 and the target circle's centre. Resumed at the same dt the continuation matches the
-uninterrupted run to round-off (test_sim); resumed at dt/2 a settled run stays settled, and
+uninterrupted run to round-off (test_sim); resumed at dt/2 (with the earlier run's substeps,
+so that the hold halves too) a settled run stays settled, and
 the settle check declares it after ``settle_min_time`` as usual (4.1–4.6 s over the 37
 scenarios, measured), which is how the cross-validation gets its dt/2 estimate cheaply.
 
-Speed (Venox, R = 50 m, V = 20 m/s, dt = 0.5 ms, settled at 20.5 s): about 21× real time in the
-step loop, 42,000 steps per wall second (this machine, one core; the tyre law through
-``cornering.tyre.tyre_forces_float``, or its private float implementations when that is
-absent). Per step: stepSimulation ~6 µs, the two tyres ~6 µs, getLinkStates/getJointStates
-~4.6 µs, the four external loads and the motor call ~2.8 µs, the controller ~0.9 µs, the
-history sample every 20 steps ~1.5 µs a step.
+Time steps. The integrator steps dt = 0.5 ms; the tyre forces, the joint torques and the
+controller are evaluated once every ``h = dt · substeps`` and held through the substeps
+(pybullet's numSubSteps). By default (``SimConfig.substeps = None``) h is as long as the
+fastest wheel-spin mode allows, ``λ h ≤ 1`` with ``λ = C_κ r²/(I V)`` (:func:`spin_mode_rate`),
+at most 2 ms (:data:`AUTO_MAX_SUBSTEPS`): a held tyre force is an explicit update of that
+mode and diverges past λ h = 2. Measured over the 39 cross-validation scenarios (issue 6):
+every run that failed to settle with a fixed hold (1.25–2 ms) had λ h > 2 on one wheel, the
+Whipple bicycle at 5 m/s (λ ≈ 1800 s⁻¹) and the Yamaha at 3.5 m/s (λ ≈ 1040 s⁻¹); with the
+automatic hold (2 ms for 32 scenarios, 0.5–1.5 ms for the slow ones) all 39 pass with the
+same worst error as with h = dt (0.13 of its tolerance, the yaw rate, independent of the
+step) and the raw run at dt within 0.16 of every tolerance.
+
+Speed (Venox, R = 50 m, V = 20 m/s, h = 2 ms, settled at 20.5 s; ``benchmarks/bench.py
+--sim``): the step loop costs about 3.4× the bare ``stepSimulation`` at the same dt and
+substeps, about 38× real time on this machine (against 7.1× the bare step and 24× real time
+with the tyres every 0.5 ms, in the same run). Per 2 ms step: stepSimulation (4 substeps)
+~18 µs, the two tyres ~7.7 µs (the law itself, :func:`cornering.tyre.tyre_forces_kernel`,
+~2.7 µs), getLinkStates/getJointStates ~4.1 µs, the four external loads and the joint torques
+~3.1 µs, the controller ~0.8 µs, the history sample every 10 ms ~2–4 µs a step, the settle
+check ~0.9 µs a step.
 
 The controller (:mod:`cornering.controller`) applies only a steering torque (a joint torque on
 ``steer``, equal and opposite on fork and rear frame) and a rear drive torque (a joint torque on
@@ -102,7 +117,8 @@ __all__ = ["SimConfig", "SimResult", "FlatSurface", "Surface", "simulate_turn",
            "spin_mode_rate"]
 
 #: Largest accepted physics time step [s]: at 1 ms the explicit gyroscopic term makes fast-spinning
-#: wheels gain energy (pybullet-notes.md).
+#: wheels gain energy in free flight (pybullet-notes.md). (With the tyres on the road, dt = 1 ms
+#: passed all 39 cross-validation scenarios in issue 6's measurements; the guard is kept.)
 MAX_DT = 5.0e-4
 #: Largest number of integrator steps per tyre-and-controller update that ``substeps=None``
 #: chooses: at dt = 0.5 ms a hold of 2 ms, the longest measured against the whole
