@@ -142,9 +142,11 @@ def _profile_step(bike, config, n=20000):
             ("joint torques (1 call)", 1,
              lambda: pb.setJointMotorControlArray(body, joints[::2], TQ, forces=[1.0, 2.0],
                                                   physicsClientId=cid)),
-            ("controller update", 1, lambda: ctrl.update(0.7, 0.0, 5e-3, 0.0, 50.0, 0.0, 20.0, h)),
+            ("controller update", 1,
+             lambda: ctrl.update(0.7, 0.0, 5e-3, 0.0, 50.0, 0.0, 20.0, h)),
             (f"history sample (every {stride} steps)", 1.0 / stride,
-             lambda: sampler(0.0, ls[0], ls[1], tf, tr, 1.0, 0.0, 0.0, 0.0, 50.0, 20.0, 0.7, ctrl, 0.0, 50.0)),
+             lambda: sampler(0.0, ls[0], ls[1], tf, tr, 1.0, 0.0, 0.0, 0.0, 50.0, 20.0, 0.7,
+                             ctrl, 0.0, 50.0)),
             (f"settle check (every {check_stride} steps)", 1.0 / check_stride,
              lambda: check_settled(hist, 0, window, 50.0, 20.0, SettleThresholds())),
         ]
@@ -202,8 +204,9 @@ def bench_sim(quick: bool = False):
     repeat = 1 if quick else 3
     dt = chosen.dt
     k = chosen.substeps or auto_substeps(bike, 20.0, dt)
-    how = "given" if chosen.substeps else (f"automatic: spin mode {spin_mode_rate(bike, 20.0):.0f}"
-                                           f" 1/s, lambda*h = {spin_mode_rate(bike, 20.0) * dt * k:.2f}")
+    rate = spin_mode_rate(bike, 20.0)
+    how = "given" if chosen.substeps else (f"automatic: spin mode {rate:.0f} 1/s, "
+                                           f"lambda*h = {rate * dt * k:.2f}")
     print(f"simulation, Venox URDF, R = 50 m, V = 20 m/s; default configuration dt = "
           f"{dt * 1e3:g} ms, substeps = {k} ({how}): tyres and controller every "
           f"{dt * k * 1e3:g} ms")

@@ -68,7 +68,7 @@ def _one(args):
     row["sim_cost_s"] = round(sim_time, 2)
     if o.run is not None:
         row["substeps"] = o.run.diagnostics.get("substeps")
-        row["spin_mode_step"] = round(o.run.diagnostics.get("spin_mode_step", math.nan), 3)    # simulated seconds, the dt/2 run counted twice
+        row["spin_mode_step"] = round(o.run.diagnostics.get("spin_mode_step", math.nan), 3)
     if o.analytic is not None:
         ref = solver_state(o.analytic)
         for tag, r in (("raw_dt", o.run_cont), ("raw_half", o.run_half)):
