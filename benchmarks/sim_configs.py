@@ -104,13 +104,15 @@ def main():
     total = time.perf_counter() - t0
     for r in rows:
         print(f"{r['scenario']:34s} {'PASS' if r['passed'] else 'FAIL'} {r['estimate']:12s} "
-              f"worst {r['worst']:.3f} ({r['worst_q']}) raw dt {r.get('worst_raw_dt', math.nan):.3f}"
+              f"worst {r['worst']:.3f} ({r['worst_q']}) "
+              f"raw dt {r.get('worst_raw_dt', math.nan):.3f}"
               f" raw dt/2 {r.get('worst_raw_half', math.nan):.3f} k {r.get('substeps')} "
               f"λh {r.get('spin_mode_step', math.nan):.2f} sim {r['sim_cost_s']:.1f} s "
               f"wall {r['wall_s']:.1f} s {'' if r['passed'] else r['reason']}")
     n_pass = sum(r["passed"] for r in rows)
     worst = max(rows, key=lambda r: r["worst"])
-    print(f"dt {a.dt * 1e3:g} ms, substeps {a.substeps or 'auto'}: {n_pass}/{len(rows)} pass; worst "
+    print(f"dt {a.dt * 1e3:g} ms, substeps {a.substeps or 'auto'}: {n_pass}/{len(rows)} pass; "
+          f"worst "
           f"{worst['worst']:.3f} of tolerance ({worst['worst_q']}, {worst['scenario']}); "
           f"raw at dt worst {max(r.get('worst_raw_dt', math.inf) for r in rows):.3f}; "
           f"simulated {sum(r['sim_cost_s'] for r in rows):.0f} s (dt/2 counted twice); "
