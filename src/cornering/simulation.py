@@ -740,7 +740,8 @@ def steer_axis_inertia(bike: Bike) -> float:
 
 def _wheel_constants(wheel, config: SimConfig):
     """``(ρ, t, k, c, tyre law, f_w)`` of one wheel; the law is a
-    :func:`cornering.tyre.tyre_forces_kernel` (floats, parameters bound)."""
+    :func:`cornering.tyre.tyre_forces_kernel` (floats, parameters bound).
+    """
     return (wheel.torus_radius, wheel.crown_radius, config.tyre_stiffness, config.tyre_damping,
             tyre_law.tyre_forces_kernel(wheel.tyre), wheel.tyre.rolling_resistance)
 
@@ -769,7 +770,8 @@ def spin_mode_rate(bike: Bike, speed: float) -> float:
 def auto_substeps(bike: Bike, speed: float, dt: float) -> int:
     """``substeps=None``: the most integrator steps of ``dt`` per tyre-and-controller update
     (at most :data:`AUTO_MAX_SUBSTEPS`) with ``spin_mode_rate · dt · substeps ≤ SPIN_MODE_LIMIT``,
-    and at least 1."""
+    and at least 1.
+    """
     k = int(SPIN_MODE_LIMIT / (spin_mode_rate(bike, speed) * dt) * (1.0 + 1e-9))
     return max(1, min(AUTO_MAX_SUBSTEPS, k))
 
