@@ -739,8 +739,9 @@ def steer_axis_inertia(bike: Bike) -> float:
 
 
 def _wheel_constants(wheel, config: SimConfig):
-    """``(ρ, t, k, c, tyre law, f_w)`` of one wheel; the law is a
-    :func:`cornering.tyre.tyre_forces_kernel` (floats, parameters bound).
+    """``(ρ, t, k, c, tyre law, f_w)`` of one wheel.
+
+    The law is a :func:`cornering.tyre.tyre_forces_kernel` (floats, parameters bound).
     """
     return (wheel.torus_radius, wheel.crown_radius, config.tyre_stiffness, config.tyre_damping,
             tyre_law.tyre_forces_kernel(wheel.tyre), wheel.tyre.rolling_resistance)
@@ -768,9 +769,10 @@ def spin_mode_rate(bike: Bike, speed: float) -> float:
 
 
 def auto_substeps(bike: Bike, speed: float, dt: float) -> int:
-    """``substeps=None``: the most integrator steps of ``dt`` per tyre-and-controller update
-    (at most :data:`AUTO_MAX_SUBSTEPS`) with ``spin_mode_rate · dt · substeps ≤ SPIN_MODE_LIMIT``,
-    and at least 1.
+    """Substeps for ``substeps=None``: integrator steps of ``dt`` per tyre-and-controller update.
+
+    The most (at most :data:`AUTO_MAX_SUBSTEPS`, at least 1) with
+    ``spin_mode_rate · dt · substeps ≤ SPIN_MODE_LIMIT``.
     """
     k = int(SPIN_MODE_LIMIT / (spin_mode_rate(bike, speed) * dt) * (1.0 + 1e-9))
     return max(1, min(AUTO_MAX_SUBSTEPS, k))
@@ -1130,7 +1132,7 @@ def _tyre(ls, spin, k, surface):
 
 
 def _surface_wheel(k, surface):
-    """The step loop's tyre of one wheel on a general surface: ``tyre(ls, spin)`` of :func:`_tyre`."""
+    """The step loop's tyre of one wheel on a general surface: ``tyre(ls, spin)``."""
     def tyre(ls, spin):
         return _tyre(ls, spin, k, surface)
     return tyre
