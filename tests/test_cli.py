@@ -169,11 +169,11 @@ def test_simulate_json_csv_plot_and_time_limit(tmp_path):
 def test_validate_writes_csv_and_report(tmp_path):
     exe = Path(sys.executable).with_name("cornering")
     csv_path, rep = tmp_path / "v.csv", tmp_path / "rep"
-    proc = subprocess.run([str(exe), "validate", "scenarios/whipple.yaml", "--only", "r40",
-                           "--csv", str(csv_path), "--report", str(rep)],
+    proc = subprocess.run([str(exe), "validate", "scenarios/benchmark.yaml",
+                           "--only", "benchmark-r40", "--csv", str(csv_path), "--report", str(rep)],
                           capture_output=True, text=True, cwd=Path(__file__).parents[1])
     assert proc.returncode == 0, proc.stderr
-    assert "[1/1] whipple-r40-v10" in proc.stderr and "1/1 scenarios pass" in proc.stdout
+    assert "[1/1] benchmark-r40-v10" in proc.stderr and "1/1 scenarios pass" in proc.stdout
     from cornering.validate import settled_columns
     lines = csv_path.read_text().splitlines()
     assert lines[0].split(",") == settled_columns() and len(lines) == 2

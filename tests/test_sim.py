@@ -364,3 +364,36 @@ def test_geared_hub_motor_conserves_energy_and_momentum():
     e_drift, h_drift = _drift(run)
     assert e_drift < FREE_FLIGHT_ENERGY_DRIFT
     assert h_drift < FREE_FLIGHT_MOMENTUM_DRIFT
+
+
+def test_ideal_tyres_run_as_stiff_lagged_tyres():
+    """The simulation's counterpart of ideal tyres: very stiff tyres (nothing else changed for
+    other bikes), their lateral force lagged, and the lag carried through a resume."""
+    from cornering.params import STIFF_TYRE_STIFFNESS, sim_counterpart
+    from cornering.simulation import STIFF_TYRE_LAG, _lagged
+    bench, venox = load_bike("benchmark_bicycle"), load_bike("venox")
+    assert sim_counterpart(venox) is venox
+    stiff = sim_counterpart(bench)
+    assert stiff.tyre_model == "stiff"
+    for w in (stiff.front_wheel, stiff.rear_wheel):
+        assert w.tyre.d1 == STIFF_TYRE_STIFFNESS and w.tyre.rolling_resistance == 0.0
+        assert w.tyre.trail0_m == w.tyre.twist_coeff_m_per_rad == w.tyre.camber_ratio == 0.0
+    # the filter starts at zero and tends to the law's force with time constant STIFF_TYRE_LAG
+    law = _lagged(lambda *a: (1.0, 100.0, 0.0), 1e-3, STIFF_TYRE_LAG)
+    first = law(0.0, 0.0, 500.0, 0.0)[1]
+    assert first == pytest.approx(100.0 * 1e-3 / STIFF_TYRE_LAG)
+    for _ in range(int(10 * STIFF_TYRE_LAG / 1e-3)):
+        fy = law(0.0, 0.0, 500.0, 0.0)[1]
+    assert fy == pytest.approx(100.0, rel=1e-4)
+
+    run = simulate_turn(bench, 20.0, 5.0)
+    assert run.settled, run.reason
+    assert run.diagnostics["substeps"] == 1
+    lag = run.final_state["tyre_lag"]
+    assert lag[0] == pytest.approx(run.state["lateral_force_front"], rel=0.02)
+    ref = solve_turn(bench, 20.0, 5.0)
+    assert abs(run.state["slip_rear"]) < 0.1 * math.radians(0.03)   # hardly slips
+    assert run.state["roll"] == pytest.approx(ref.roll, abs=math.radians(0.01))
+    cont = simulate_turn(bench, 20.0, 5.0, config=SimConfig(duration=1.0, resume=run))
+    first = cont.history["lateral_force_rear"][0]
+    assert first == pytest.approx(run.state["lateral_force_rear"], rel=0.01)

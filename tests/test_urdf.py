@@ -234,3 +234,23 @@ def test_write_urdf_is_atomic_and_complete(tmp_path):
 def test_urdf_gen_does_not_import_pybullet():
     code = "import sys, urdf_gen; sys.exit(1 if 'pybullet' in sys.modules else 0)"
     assert subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).parent).returncode == 0
+
+
+def test_benchmark_urdf_has_the_published_mass_properties(client, tmp_path):
+    """The benchmark bicycle's URDF, as pybullet holds it, is Meijaard et al.'s table 1: each
+    link's mass, CoM and tensor, converted here on its own from the paper's z-down axes."""
+    T = np.diag([1.0, -1.0, -1.0])            # paper (x fwd, y right, z down) -> ours
+    published = {                             # (mass, (x, z) in the paper, tensor in the paper)
+        "rear_frame": (85.0, (0.3, -0.9), [[9.2, 0, 2.4], [0, 11, 0], [2.4, 0, 2.8]]),
+        "fork": (4.0, (0.9, -0.7), [[0.05892, 0, -0.00756], [0, 0.06, 0], [-0.00756, 0, 0.00708]]),
+        "rear_wheel": (2.0, (0.0, -0.3), np.diag([0.0603, 0.12, 0.0603])),
+        "front_wheel": (3.0, (1.02, -0.35), np.diag([0.1405, 0.28, 0.1405])),
+    }
+    bike = load_bike("benchmark_bicycle")
+    body, links, _, log = _load(client, bike, False, tmp_path)
+    assert "inertia" not in log.lower(), log
+    got = _pybullet_bodies(client, body, links)
+    assert set(got) == set(published)
+    for name, (mass, (x, z), tensor) in published.items():
+        want = RigidBody(name, mass, T @ np.array([x, 0.0, z]), T @ np.array(tensor) @ T.T)
+        _assert_body_close(got[name], want, 1.02)

@@ -549,28 +549,35 @@ def with_tyre_model(bike: Bike, model: str) -> Bike:
     return bike if model == bike.tyre_model else replace(bike, tyre_model=model)
 
 
-#: Cornering and longitudinal slip stiffness per unit load [1/rad, 1] of the simulation's
-#: counterpart of ideal tyres (:func:`stiff_tyre`).
-STIFF_TYRE_STIFFNESS = 1000.0
+#: Cornering stiffness per unit load [1/rad] of the simulation's counterpart of ideal tyres
+#: (:func:`stiff_tyre`).
+STIFF_TYRE_STIFFNESS = 5000.0
 
 
 def stiff_tyre(p: tyre_law.TyreParams, stiffness: float = STIFF_TYRE_STIFFNESS):
-    """A Magic Formula tyre that hardly slips: the simulation's counterpart of an ideal tyre.
+    """A Magic Formula tyre that hardly slips sideways: the simulation's ideal tyre.
 
-    Cornering and longitudinal stiffness ``stiffness`` per unit load, a friction coefficient so
-    high that it never saturates, no camber thrust, no moments, no rolling resistance. At a
-    lateral force of 0.3 N its slip is 0.3/``stiffness`` rad (0.017° for the default).
+    Cornering stiffness ``stiffness`` per unit load, a friction coefficient so high that it never
+    saturates, no camber thrust, no moments, no rolling resistance. At a lateral force of 0.3·N
+    its slip is 0.3/``stiffness`` rad (0.0034° for the default). The longitudinal law is kept:
+    with no rolling resistance its force, and so its slip, is nearly zero anyway, and a stiffer
+    one would make the wheel-spin mode faster than the step can follow.
     """
     return replace(p, d1=stiffness, d2=0.0, d4=100.0, d5=0.0, d6=0.0, d7=0.0,
                    camber_ratio=0.0, trail0_m=0.0, twist_coeff_m_per_rad=0.0,
-                   rolling_resistance=0.0, long_stiffness=stiffness, long_peak=100.0)
+                   rolling_resistance=0.0)
 
 
 def sim_counterpart(bike: Bike, stiffness: float = STIFF_TYRE_STIFFNESS) -> Bike:
-    """The bike the simulation runs: ideal tyres become very stiff Magic Formula tyres."""
+    """The bike the simulation runs: ideal tyres become very stiff tyres (``tyre_model`` "stiff").
+
+    Any other bike is returned as it is. The simulation gives the stiff tyres' lateral force a
+    first-order lag (``simulation.STIFF_TYRE_LAG``): without it an explicitly updated force
+    this stiff diverges within a few steps.
+    """
     if bike.tyre_model != "ideal":
         return bike
-    return replace(bike, tyre_model="magic-formula",
+    return replace(bike, tyre_model="stiff",
                    front_wheel=replace(bike.front_wheel,
                                        tyre=stiff_tyre(bike.front_wheel.tyre, stiffness)),
                    rear_wheel=replace(bike.rear_wheel,
@@ -837,6 +844,6 @@ def known_bikes() -> list[str]:
 
 
 __all__ = ["Bike", "Wheel", "RigidBody", "ModelError", "load_bike", "load_bike_file",
-           "TYRE_MODELS", "with_tyre_model", "benchmark_to_bike_mapping",
+           "TYRE_MODELS", "with_tyre_model", "benchmark_to_bike_mapping", "sim_counterpart",
            "resolve_bike", "known_bikes", "bike_registry", "models_dir", "GRAVITY",
            "parallel_axis"]

@@ -106,7 +106,7 @@ from . import surface as surfaces
 from . import tyre as tyre_law
 from .contact import torus_contact_scalar
 from .controller import ControllerGains, RiderController, default_gains
-from .params import Bike
+from .params import Bike, sim_counterpart
 from .settle import WATCHED, SettleThresholds, check_failure, check_settled, window_stats
 from .surface import contact_on_surface
 
@@ -131,6 +131,9 @@ AUTO_MAX_SUBSTEPS = 4
 #: every run of the cross-validation set that failed to settle, at holds of 1.25–2 ms, had
 #: λ·h > 2 on one wheel; every run with λ·h < 1.9 settled and passed).
 SPIN_MODE_LIMIT = 1.0
+#: Time constant [s] of the lag on the lateral force of the stiff tyres that stand in for ideal
+#: ones (:func:`_lagged`).
+STIFF_TYRE_LAG = 0.05
 #: Default radial tyre stiffness [N/m] and damping [N·s/m] (simulation-findings.md, section 4).
 TYRE_STIFFNESS = 2.0e6
 TYRE_DAMPING = 1.2e4
@@ -738,13 +741,41 @@ def steer_axis_inertia(bike: Bike) -> float:
     return float(s @ front.inertia @ s + front.mass * float(r_perp @ r_perp))
 
 
-def _wheel_constants(wheel, config: SimConfig):
+def _lagged(forces, h: float, lag: float, start: float | None = None):
+    """The tyre law ``forces`` with its lateral force lagged by a first-order filter.
+
+    The filter has time constant ``lag`` [s], is updated once per hold ``h`` and starts from
+    ``start`` [N] (zero by default: a filter started at the stiff law's first, transient value
+    diverges).
+
+    For the stiff tyres that stand in for ideal ones (:func:`cornering.params.sim_counterpart`):
+    their lateral force is a damper on the contact's sideways speed, far too stiff for an
+    explicit update (it would need h < m/c, about 10 µs). Filtered, force and sideways motion
+    form an oscillator that the step integrates stably while ω h < 2, ω² = c / (m τ); the
+    steady state, the only thing compared, is the unfiltered law's.
+    """
+    a = h / lag
+    state = [0.0 if start is None else float(start)]
+
+    def law(slip, camber, load, kappa):
+        fx, fy, mz = forces(slip, camber, load, kappa)
+        state[0] += a * (fy - state[0])
+        return fx, state[0], mz
+    law.state = state
+    return law
+
+
+def _wheel_constants(wheel, config: SimConfig, h: float | None = None, lag_start=None):
     """``(ρ, t, k, c, tyre law, f_w)`` of one wheel.
 
-    The law is a :func:`cornering.tyre.tyre_forces_kernel` (floats, parameters bound).
+    The law is a :func:`cornering.tyre.tyre_forces_kernel` (floats, parameters bound), lagged
+    (:func:`_lagged`, from ``lag_start``) when ``h``, the hold, is given.
     """
+    forces = tyre_law.tyre_forces_kernel(wheel.tyre)
+    if h is not None:
+        forces = _lagged(forces, h, STIFF_TYRE_LAG, lag_start)
     return (wheel.torus_radius, wheel.crown_radius, config.tyre_stiffness, config.tyre_damping,
-            tyre_law.tyre_forces_kernel(wheel.tyre), wheel.tyre.rolling_resistance)
+            forces, wheel.tyre.rolling_resistance)
 
 
 def spin_mode_rate(bike: Bike, speed: float) -> float:
@@ -835,7 +866,11 @@ def simulate_turn(bike: Bike, radius: float, speed: float, turn: str = "left",
                              f"R = {fs['radius']:g} m, V = {fs['speed']:g} m/s; this one is "
                              f"{bike.name}, {turn}, R = {radius:g} m, V = {speed:g} m/s")
     d = 1.0 if turn == "left" else -1.0
+    # ideal tyres run as very stiff tyres with a lagged lateral force, updated every step
+    bike = sim_counterpart(bike)
     substeps = config.substeps
+    if substeps is None and bike.tyre_model == "stiff":
+        substeps = 1
     if substeps is None:
         earlier = config.resume.final_state.get("substeps") if config.resume else None
         substeps = earlier or auto_substeps(bike, speed, config.dt)
@@ -925,8 +960,10 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     wheel_ids = [fw_link, rw_link]
     joint_ids = [j_steer, j_fa, j_ra]
     motor_ids = [j_steer, j_ra]
-    front_k = _wheel_constants(bike.front_wheel, config)
-    rear_k = _wheel_constants(bike.rear_wheel, config)
+    lag_h = h if bike.tyre_model == "stiff" else None
+    lag0 = (config.resume.final_state.get("tyre_lag") if config.resume else None) or (None, None)
+    front_k = _wheel_constants(bike.front_wheel, config, lag_h, lag0[0])
+    rear_k = _wheel_constants(bike.rear_wheel, config, lag_h, lag0[1])
     if _is_flat(surface):
         z0 = float(surface.height(0.0, 0.0))
         front_tyre, rear_tyre = _flat_wheel(front_k, z0), _flat_wheel(rear_k, z0)
@@ -1032,7 +1069,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     joints = {n: c.getJointState(body, j)[0] for n, j in engine.joint.items()}
     final_state = dict(engine.capture(), bike=bike.name, turn=turn, radius=radius, speed=speed,
                        controller=ctrl_before, centre=(float(cx), float(cy), 0.0), dt=dt,
-                       substeps=substeps)
+                       substeps=substeps,
+                       tyre_lag=(tuple(k[4].state[0] for k in (front_k, rear_k))
+                                 if lag_h is not None else None))
     steps = step + 1
     wall = time.perf_counter() - wall0
     diagnostics = dict(
