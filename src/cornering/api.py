@@ -223,7 +223,8 @@ def describe_bike(bike: _params.Bike) -> str:
 def format_steady(res: SteadyResult) -> str:
     """A readable table of one steady turn (degrees, km/h beside m/s)."""
     L = [f"{res.bike}: steady {res.turn} turn, R = {res.radius:g} m, V = {res.speed:.3f} m/s "
-         f"({res.speed * 3.6:.1f} km/h)"]
+         f"({res.speed * 3.6:.1f} km/h)"
+         + (", ideal tyres (rolling without slip)" if res.tyre_model == "ideal" else "")]
     status = "converged" if res.converged else "NOT converged"
     L.append(f"  {status}, residual {res.residual:.1e}, {res.iterations} iterations"
              + ("" if res.feasible or not res.converged else ", NOT feasible"))

@@ -595,6 +595,7 @@ class SteadyResult:
     warnings: tuple = ()
     bank: float = 0.0
     tyre_stiffness: float | None = None
+    tyre_model: str = "magic-formula"
     bodies: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -740,6 +741,7 @@ def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, war
         residual=float(res_norm[i]), iterations=int(iters[i]), feasible=bool(feasible),
         limit=limit, warnings=tuple(warn), bank=float(bank),
         tyre_stiffness=vd.tyre_stiffness, bodies=bodies,
+        tyre_model="ideal" if vd.ideal else "magic-formula",
     )
 
 
