@@ -94,13 +94,18 @@ def compare(run, analytic: SteadyResult, tolerances: dict | None = None) -> list
 
 
 def write_maps(bike, outdir, n_radius: int = 60, n_speed: int = 60, turn: str = "left",
-               progress=None, bank_deg: float = 0.0, posture=None, hub_motor=None) -> list:
-    """Compute the cornering maps and write ``map.csv`` and the PNG contour plots."""
+               progress=None, bank_deg: float = 0.0, posture=None, hub_motor=None,
+               jobs: int = 1, scheduler=None) -> list:
+    """Compute the cornering maps and write ``map.csv`` and the PNG contour plots.
+
+    ``jobs`` local processes or a Dask ``scheduler`` (address or client) solve the grid in
+    chunks (:func:`cornering.maps.compute_map`); the files are the same either way.
+    """
     from .maps import compute_map
     from .plots import map_figures
     bike = prepare(bike, turn, posture, hub_motor)
     m = compute_map(bike, n_radius=n_radius, n_speed=n_speed, turn=turn, progress=progress,
-                    bank=math.radians(bank_deg))
+                    bank=math.radians(bank_deg), jobs=jobs, scheduler=scheduler)
     outdir = Path(outdir)
     rows = []
     for r in m.rows():
@@ -119,6 +124,26 @@ def write_maps(bike, outdir, n_radius: int = 60, n_speed: int = 60, turn: str = 
                   for r, v in zip(m.radius, m.max_speed)]
     write_csv(outdir / "grip_limit.csv", limit_rows)
     return [outdir / "map.csv", outdir / "grip_limit.csv"] + map_figures(m, outdir)
+
+
+def validate(scenarios, extrapolate_dt: bool = True, jobs: int = 1, scheduler=None,
+             progress=None, on_outcome=None, keep_history: bool = False) -> list:
+    """Cross-validate scenarios: an Outcome per scenario, in the order given.
+
+    ``scenarios`` are :class:`cornering.scenario.Scenario` objects or scenario-file paths.
+    ``jobs`` local processes or a Dask ``scheduler`` (``"tcp://host:8786"`` or a client) run
+    them; the Outcomes are the same whichever runs them (wall times aside). See
+    :func:`cornering.validate.run_scenarios` for the other keywords; rows for the CSV come from
+    :func:`cornering.validate.outcome_row`.
+    """
+    from .scenario import Scenario, load_scenarios
+    from .validate import run_scenarios
+    if isinstance(scenarios, (str, Path, Scenario)):
+        scenarios = [scenarios]
+    items = [s for x in scenarios
+             for s in ([x] if isinstance(x, Scenario) else load_scenarios(x))]
+    return run_scenarios(items, extrapolate_dt=extrapolate_dt, jobs=jobs, scheduler=scheduler,
+                         progress=progress, on_outcome=on_outcome, keep_history=keep_history)
 
 
 def write_studies(outdir, radius: float = 50.0, bike: str = "grand-king", turn: str = "left",
@@ -356,7 +381,8 @@ def snapshot(bike, run, path, turn="left", radius=None):
     return render_snapshot(bike, run, path)
 
 
-__all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "describe_bike",
+__all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "validate",
+           "describe_bike",
            "format_steady", "format_comparison", "settled_row", "settled_columns",
            "write_settled_csv", "write_history_csv", "plot_history", "snapshot", "to_json",
            "csv_text", "atomic_write_text", "write_csv", "COMPARED", "TOLERANCES"]

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from . import api
 from .params import ModelError, bike_registry
+from .sweep import SweepError
 
 DEG = 180.0 / math.pi
 EXIT_OK, EXIT_UNSETTLED, EXIT_USAGE = 0, 1, 2
@@ -119,6 +120,39 @@ def _variants(args):
     return posture, motors, args.bank
 
 
+def _jobs(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--jobs must be a whole number, got {text!r}")
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"--jobs must be at least 1, got {n}")
+    return n
+
+
+def _sweep_args(p):
+    from .sweep import default_jobs
+    g = p.add_argument_group("where the sweep runs (results are the same on every executor)")
+    x = g.add_mutually_exclusive_group()
+    x.add_argument("--jobs", type=_jobs, default=None, metavar="N",
+                   help=f"local worker processes (default: every usable core, here "
+                   f"{default_jobs()}; 1 runs in this process)")
+    x.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run on a Dask distributed cluster, e.g. tcp://host:8786 (start it "
+                   "with 'dask scheduler' and 'dask worker ADDRESS')")
+    g.add_argument("--quiet", action="store_true",
+                   help="no progress bar" + (" and no per-scenario lines"
+                                             if p.prog.endswith("validate") else ""))
+
+
+def _executor(args) -> dict:
+    """The ``jobs`` / ``scheduler`` keywords of the sweep API from the command line."""
+    from .sweep import default_jobs
+    if args.scheduler:
+        return {"scheduler": args.scheduler}
+    return {"jobs": args.jobs or default_jobs()}
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``cornering`` argument parser."""
     p = _Parser(prog="cornering", description="Motorcycle steady-state cornering: solver, "
@@ -146,6 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--n-speed", type=int, default=60, help="grid points in speed (default 60)")
     s.add_argument("--right", action="store_true", help="right turn")
     _variant_args(s)
+    _sweep_args(s)
 
     s = sub.add_parser("compare", help="chapter-5 style comparisons against speed (PNG, CSV)")
     s.add_argument("--radius", type=_positive("radius", "m"), default=50.0,
@@ -166,6 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--no-extrapolate", action="store_true",
                    help="compare the raw run at dt (skip the dt/2 run)")
     _variant_args(s)
+    _sweep_args(s)
 
     s = sub.add_parser("urdf", help="write the bike's URDF")
     _add_bike(s)
@@ -242,9 +278,15 @@ def cmd_map(args) -> int:
     bike = _load(args)
     t0 = time.perf_counter()
     posture, motors, bank = _variants(args)
-    paths = api.write_maps(bike, args.out, n_radius=args.n_radius, n_speed=args.n_speed,
-                           turn="right" if args.right else "left", progress=_progress("map"),
-                           bank_deg=bank, posture=posture, hub_motor=motors)
+    bar = _Bar("map", "chunk", args.quiet)
+    progress = bar if bar.enabled else (None if args.quiet else _progress("map"))
+    try:
+        paths = api.write_maps(bike, args.out, n_radius=args.n_radius, n_speed=args.n_speed,
+                               turn="right" if args.right else "left", progress=progress,
+                               bank_deg=bank, posture=posture, hub_motor=motors,
+                               **_executor(args))
+    finally:
+        bar.close()
     print(f"wrote {len(paths)} files to {args.out} in {time.perf_counter() - t0:.1f} s:")
     for p in paths:
         print(f"  {p}")
@@ -267,7 +309,7 @@ def cmd_validate(args) -> int:
     """Run scenarios, compare, write CSV and report; exit 1 if any fails."""
     from .params import resolve_bike
     from .scenario import load_scenarios, scenario_files
-    from .validate import outcome_row, run_scenario, settled_columns, write_report
+    from .validate import outcome_row, run_scenarios, settled_columns, write_report
     files = [Path(f) for f in args.files] or scenario_files()
     for f in files:
         if not f.exists():
@@ -288,18 +330,27 @@ def cmd_validate(args) -> int:
             hub_motors=tuple(motors) or s.hub_motors, bank=math.radians(bank) or s.bank)
             for s in scenarios]
     t0 = time.perf_counter()
-    outcomes = []
-    for i, sc in enumerate(scenarios, 1):
-        print(f"[{i}/{len(scenarios)}] {sc.name}: {sc.bike} {sc.turn} R = {sc.radius:g} m ...",
-              file=sys.stderr, flush=True)
-        o = run_scenario(sc, extrapolate_dt=not args.no_extrapolate)
-        outcomes.append(o)
+    bar = _Bar("validate", "scenario", args.quiet)
+    done = [0]
+
+    def report(i, o):
+        done[0] += 1
+        if args.quiet:
+            return
+        sc = o.scenario
         n_ok = sum(c.passed for c in o.checks)
         verdict = "PASS" if o.passed else "FAIL"
         fails = ", ".join(c.quantity for c in o.checks if not c.passed)
-        print(f"    {verdict}: {o.reason}; {n_ok}/{len(o.checks)} within tolerance"
-              f"{' (failing: ' + fails + ')' if fails else ''}; {o.wall_time:.0f} s wall",
-              file=sys.stderr, flush=True)
+        bar.write(f"[{done[0]}/{len(scenarios)}] {sc.name}: {sc.bike} {sc.turn} "
+                  f"R = {sc.radius:g} m: {verdict}: {o.reason}; {n_ok}/{len(o.checks)} within "
+                  f"tolerance{' (failing: ' + fails + ')' if fails else ''}; "
+                  f"{o.wall_time:.0f} s wall")
+    try:
+        outcomes = run_scenarios(scenarios, extrapolate_dt=not args.no_extrapolate,
+                                 progress=bar if bar.enabled else None, on_outcome=report,
+                                 **_executor(args))
+    finally:
+        bar.close()
     total = time.perf_counter() - t0
     rows = [outcome_row(o) for o in outcomes]
     if args.csv:
@@ -391,6 +442,40 @@ def _progress(label: str, unit: str = ""):
     return report
 
 
+class _Bar:
+    """A tqdm progress bar on stderr, only on a terminal and unless ``quiet``.
+
+    Call it as ``progress(done, total)``; :meth:`write` prints a line above the bar (or plainly
+    when there is no bar), so per-item lines stay readable in logs.
+    """
+
+    def __init__(self, label: str, unit: str, quiet: bool = False):
+        self.label, self.unit = label, unit
+        self.enabled = sys.stderr.isatty() and not quiet
+        self._bar = None
+
+    def __call__(self, done, total, *_):
+        if not self.enabled:
+            return
+        if self._bar is None:
+            from tqdm import tqdm
+            self._bar = tqdm(total=total, desc=self.label, unit=self.unit, file=sys.stderr,
+                             dynamic_ncols=True, leave=False)
+        self._bar.total = total
+        self._bar.update(done - self._bar.n)
+
+    def write(self, line: str) -> None:
+        if self._bar is not None:
+            self._bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+
 COMMANDS = dict(bikes=cmd_bikes, show=cmd_show, solve=cmd_solve, map=cmd_map, urdf=cmd_urdf,
                 compare=cmd_compare, validate=cmd_validate,
                 simulate=cmd_simulate)
@@ -424,7 +509,7 @@ def main(argv=None) -> int:
 def _run_command(args) -> int:
     try:
         return COMMANDS[args.command](args)
-    except (CliError, ModelError) as exc:
+    except (CliError, ModelError, SweepError) as exc:
         print(f"error: {exc}", file=sys.stderr)
     except KeyError as exc:
         print(f"error: {exc.args[0] if exc.args else exc}", file=sys.stderr)

@@ -103,14 +103,67 @@ def limit_speeds(bike: Bike, radii, v_lo, v_hi, turn: str = "left", rel_tol: flo
     return np.where(np.isfinite(v_lo), lo, np.nan)
 
 
+#: Work items of a parallel map: the grid points (and the radii of the grip-limit line) are split
+#: into this many chunks whatever the number of workers, so the chunking cannot change results.
+N_CHUNKS = 8
+_FIELDS = ("roll", "steer", "steer_torque", "steering_ratio", "slip_front", "slip_rear",
+           "normal_load_front", "normal_load_rear", "lateral_accel")
+
+
+def solve_chunk(bike: Bike, R, V, turn: str = "left", bank: float = 0.0) -> dict:
+    """Solve a flat batch of grid points (R [m], V [m/s], arrays (n,)): a map's work item.
+
+    Returns plain arrays (n,): ``converged``, ``feasible``, ``outside`` (bool) and the solved
+    quantities of :class:`CorneringMap` (into-turn signs, SI), NaN where not feasible.
+    """
+    vd = VehicleData.from_bike(bike)
+    d = 1.0 if turn == "left" else -1.0
+    R, V = np.asarray(R, dtype=float), np.asarray(V, dtype=float)
+    sol, det, ok = _solve_points(vd, R, V, np.full(R.size, d), bank=bank)
+    x = sol.x[:, :N_UNKNOWNS]
+    xi = np.array([steering_ratio(det, i, R[i], d)[0] if ok[i] else np.nan
+                   for i in range(R.size)])
+    vals = dict(roll=d * x[:, 1], steer=d * x[:, 2], steer_torque=d * x[:, 8],
+                steering_ratio=xi, slip_front=d * det["slip_f"], slip_rear=d * det["slip_r"],
+                normal_load_front=x[:, 4], normal_load_rear=x[:, 5], lateral_accel=V ** 2 / R)
+    out = {k: np.where(ok, v, np.nan) for k, v in vals.items()}
+    out["converged"] = np.asarray(sol.converged, dtype=bool)
+    out["feasible"] = ok
+    out["outside"] = ((np.abs(det["slip_f"]) > vd.tyre_f.slip_max_rad)
+                      | (np.abs(det["slip_r"]) > vd.tyre_r.slip_max_rad)) & ok
+    return out
+
+
+def _solve_chunk_item(item) -> dict:
+    return solve_chunk(*item)
+
+
+def _limit_item(item) -> np.ndarray:
+    bike, radii, v_lo, v_hi, turn, bank = item
+    return limit_speeds(bike, radii, v_lo, v_hi, turn, bank=bank)
+
+
+def _chunks(n: int) -> list:
+    return [c for c in np.array_split(np.arange(n), min(N_CHUNKS, n)) if c.size]
+
+
 def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed: int = 60,
-                turn: str = "left", progress=None, bank: float = 0.0) -> CorneringMap:
+                turn: str = "left", progress=None, bank: float = 0.0, jobs: int = 1,
+                scheduler=None) -> CorneringMap:
     """Solve the steady turn on a grid of radius [m] × speed [m/s].
 
     By default the radii are log-spaced over 5–300 m and the speeds linear up to 120 km/h,
     as in the seed thesis's contour plots. ``progress(done, total)`` is called per speed row.
     ``max_speed`` is the grip limit per radius, refined between grid speeds by bisection.
+
+    ``jobs`` > 1 or a Dask ``scheduler`` (address or client) solves the grid in
+    :data:`N_CHUNKS` chunks of points (:func:`solve_chunk`) and the grip limit in chunks of
+    radii on that executor (:mod:`cornering.sweep`); ``progress`` then counts chunks. The
+    result is the same as the one-batch solve of ``jobs=1``: every point is solved on its own.
     """
+    if jobs != 1 or scheduler is not None:
+        return _compute_map_chunked(bike, radii, speeds, n_radius, n_speed, turn, progress,
+                                    bank, jobs, scheduler)
     radius = (np.geomspace(*DEFAULT_RADII, n_radius) if radii is None
               else np.asarray(radii, dtype=float))
     speed = (np.linspace(*DEFAULT_SPEEDS, n_speed) if speeds is None
@@ -144,3 +197,39 @@ def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed
     max_speed = np.where(np.isnan(v_hi) & np.isfinite(v_lo), v_lo, max_speed)
     return CorneringMap(bike.name, radius, speed, conv, feas, outside, max_speed=max_speed,
                         **fields)
+
+
+def _compute_map_chunked(bike, radii, speeds, n_radius, n_speed, turn, progress, bank, jobs,
+                         scheduler) -> CorneringMap:
+    """:func:`compute_map` with the grid and the grip limit solved in chunks on an executor."""
+    from .sweep import Sweep
+    radius = (np.geomspace(*DEFAULT_RADII, n_radius) if radii is None
+              else np.asarray(radii, dtype=float))
+    speed = (np.linspace(*DEFAULT_SPEEDS, n_speed) if speeds is None
+             else np.asarray(speeds, dtype=float))
+    nr, ns = radius.size, speed.size
+    R, V = np.tile(radius, ns), np.repeat(speed, nr)
+    grid, lims = _chunks(R.size), _chunks(nr)
+    total = len(grid) + len(lims)
+
+    def step(offset):
+        return (lambda done, _n: progress(offset + done, total)) if progress else None
+    with Sweep(jobs, scheduler) as sweep:
+        parts = sweep.map(_solve_chunk_item, [(bike, R[c], V[c], turn, bank) for c in grid],
+                          progress=step(0), label="map chunk")
+        pts = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+        shape = (ns, nr)
+        feas = pts["feasible"].reshape(shape)
+        v_lo = np.array([speed[feas[:, j]].max() if feas[:, j].any() else np.nan
+                         for j in range(nr)])
+        above = [speed[speed > v] for v in v_lo]
+        v_hi = np.array([a.min() if np.isfinite(v) and a.size else np.nan
+                         for v, a in zip(v_lo, above)])
+        limit = sweep.map(_limit_item, [(bike, radius[c], v_lo[c], v_hi[c], turn, bank)
+                                        for c in lims],
+                          progress=step(len(grid)), label="grip-limit chunk")
+    max_speed = np.concatenate(limit)
+    max_speed = np.where(np.isnan(v_hi) & np.isfinite(v_lo), v_lo, max_speed)
+    return CorneringMap(bike.name, radius, speed, pts["converged"].reshape(shape), feas,
+                        pts["outside"].reshape(shape), max_speed=max_speed,
+                        **{k: pts[k].reshape(shape) for k in _FIELDS})

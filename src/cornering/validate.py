@@ -22,6 +22,8 @@ rigid-tyre solution is kept in the CSV as ``solver_rigid_*`` to show the size of
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -144,6 +146,63 @@ def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Ou
     return out
 
 
+def _slim(run):
+    """A run without its time series and resume state (what a sweep sends back)."""
+    if run is None:
+        return None
+    return dataclasses.replace(run, history={}, final_state=None)
+
+
+def scenario_outcome(sc: Scenario, extrapolate_dt: bool = True,
+                     keep_history: bool = False) -> Outcome:
+    """The work item of a validation sweep: :func:`run_scenario`, never raising.
+
+    A top-level function of its arguments alone, so a sweep can run it in another process or on
+    a Dask worker and get the same Outcome back. An unexpected exception becomes the outcome's
+    ``error`` (one line). Unless ``keep_history``, the runs' time series and resume states are
+    dropped (about 0.6 MB a scenario; nothing in the CSV or the report uses them).
+    """
+    try:
+        out = run_scenario(sc, extrapolate_dt=extrapolate_dt)
+    except Exception as exc:    # a worker must answer for every scenario
+        text = str(exc).strip().splitlines()
+        return Outcome(sc, error=f"{type(exc).__name__}: {text[0] if text else ''}")
+    if not keep_history:
+        out.run, out.run_cont, out.run_half = (_slim(r) for r in
+                                               (out.run, out.run_cont, out.run_half))
+    return out
+
+
+def run_scenarios(scenarios, extrapolate_dt: bool = True, jobs: int = 1, scheduler=None,
+                  progress=None, on_outcome=None, keep_history: bool = False) -> list:
+    """Run scenarios (see :func:`scenario_outcome`) and return their Outcomes in input order.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+        One work item each.
+    extrapolate_dt : bool
+        Continue each settled run at dt and dt/2 (see the module docstring).
+    jobs : int
+        Local worker processes (1: in this process).
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler's address (``tcp://host:8786``) or client; overrides ``jobs``.
+    progress : callable, optional
+        ``progress(done, total)`` as scenarios complete.
+    on_outcome : callable, optional
+        ``on_outcome(index, outcome)`` as each scenario completes (completion order).
+    keep_history : bool
+        Keep the runs' time series in the Outcomes.
+
+    The Outcomes are the same whichever executor ran them, except for the wall times.
+    """
+    from .sweep import run as sweep_run
+    fn = functools.partial(scenario_outcome, extrapolate_dt=extrapolate_dt,
+                           keep_history=keep_history)
+    return sweep_run(fn, list(scenarios), jobs=jobs, scheduler=scheduler, progress=progress,
+                     on_result=on_outcome, label="scenario")
+
+
 def outcome_row(o: Outcome) -> dict:
     """One row of the settled-state CSV (the schema of :func:`settled_columns`)."""
     from .report import QUANTITIES
@@ -197,7 +256,7 @@ def settled_columns() -> list[str]:
     return cols
 
 
-__all__ = ["run_scenario", "outcome_row", "settled_columns", "extrapolate", "Outcome",
+__all__ = ["run_scenario", "run_scenarios", "scenario_outcome", "outcome_row", "settled_columns", "extrapolate", "Outcome",
            "COMPARED", "TOLERANCES"]
 
 

@@ -1,0 +1,292 @@
+"""Run one function over many work items: in-process, on local processes, or on a Dask cluster.
+
+Both sweeps of the project (``cornering validate``: one scenario per item; ``cornering map``:
+one chunk of grid points per item) go through :class:`Sweep`. Whichever executor runs them, the
+results come back **in input order** and are the same: the work function is a picklable
+top-level function of its item alone, so an item's result does not depend on where, when or
+next to what it ran.
+
+Executors
+---------
+* ``jobs=1``, no scheduler: serially in this process (no pickling, no start-up cost).
+* ``jobs=N > 1``: N local worker processes (:class:`concurrent.futures.ProcessPoolExecutor`
+  with the ``forkserver`` start method: workers start from a clean server process that never
+  loaded pybullet, not from a fork of this one).
+* ``scheduler="tcp://host:8786"``: an existing Dask distributed cluster, through
+  :class:`distributed.Client`. Every worker needs this package installed in the same version
+  (checked on connecting).
+
+Failures come back as :class:`SweepError` with one readable line (which item, what went wrong),
+never a worker's traceback: an unreachable scheduler, a cluster without workers or with another
+version of the package, a worker process that died, or a work function that raised.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+#: Seconds to wait for a Dask scheduler to answer, and for its first worker.
+CONNECT_TIMEOUT_S = 10
+#: Start method of local worker processes (``"forkserver"`` or ``"spawn"``; never ``"fork"``:
+#: a forked copy of a process that holds pybullet state is not safe).
+START_METHOD = "forkserver"
+#: Modules the fork server imports once, so that every worker starts with them loaded. Only the
+#: numerical core: pybullet is imported by each worker itself, after the fork.
+PRELOAD = ["numpy", "scipy.optimize", "cornering.steady", "cornering.maps",
+           "cornering.scenario"]
+
+
+class SweepError(RuntimeError):
+    """A sweep could not run or a work item failed; the message is one line for the user."""
+
+
+def default_jobs() -> int:
+    """Number of cores this process may run on (the default of ``--jobs``)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:      # not on Linux
+        return os.cpu_count() or 1
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
+
+
+def _quiet_worker() -> None:
+    """Worker-process initialiser: stdout belongs to the parent's results, send ours to stderr.
+
+    pybullet's C library writes a banner to stdout in every process that imports it.
+    """
+    try:
+        os.dup2(2, 1)
+    except OSError:
+        pass
+
+
+def _worker_version() -> str:
+    """The version of this package on a Dask worker (run there by :meth:`Sweep._connect`)."""
+    import cornering
+    return cornering.__version__
+
+
+class Sweep:
+    """An executor for work items; use as a context manager to close its pool or client.
+
+    Parameters
+    ----------
+    jobs : int
+        Local worker processes; 1 runs in this process. Ignored when ``scheduler`` is given.
+    scheduler : str or distributed.Client, optional
+        Address of a Dask scheduler (``tcp://host:8786``), or a connected client (left open).
+    """
+
+    def __init__(self, jobs: int = 1, scheduler=None):
+        if scheduler is None and (isinstance(jobs, bool) or not isinstance(jobs, int)
+                                  or jobs < 1):
+            raise ValueError(f"jobs must be a whole number of at least 1, got {jobs!r}")
+        self.jobs = jobs
+        self.scheduler = scheduler
+        self._pool = None
+        self._client = None
+        self._own_client = False
+
+    # -- life cycle ------------------------------------------------------------------------
+
+    def __enter__(self):
+        if self.scheduler is not None:
+            self._connect()
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self) -> None:
+        """Shut the worker processes down and close a client this sweep opened."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+        if self._client is not None and self._own_client:
+            self._client.close()
+        self._client = None
+
+    @property
+    def kind(self) -> str:
+        """``"serial"``, ``"processes"`` or ``"dask"``."""
+        if self.scheduler is not None:
+            return "dask"
+        return "serial" if self.jobs == 1 else "processes"
+
+    def _connect(self):
+        if self._client is not None:
+            return self._client
+        try:
+            from distributed import Client
+        except ImportError:
+            raise SweepError("a scheduler address needs dask.distributed: "
+                             "pip install 'dask[distributed]'") from None
+        if isinstance(self.scheduler, str):
+            try:
+                client = Client(self.scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
+            except (OSError, ValueError, TypeError) as exc:
+                raise SweepError(f"cannot reach the Dask scheduler at {self.scheduler}: "
+                                 f"{_one_line(exc)}") from None
+            self._own_client = True
+        else:
+            client = self.scheduler
+        self._client = client
+        try:
+            client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+        except (TimeoutError, OSError):
+            self.close()
+            raise SweepError(f"the Dask scheduler at {self._address()} has no workers after "
+                             f"{CONNECT_TIMEOUT_S} s; start 'dask worker {self._address()}' on "
+                             "each machine") from None
+        self._check_versions(client)
+        return client
+
+    def _address(self) -> str:
+        return self.scheduler if isinstance(self.scheduler, str) else str(
+            getattr(self._client, "scheduler", None) and self._client.scheduler.address)
+
+    def _check_versions(self, client) -> None:
+        import cornering
+        try:
+            versions = client.run(_worker_version, on_error="return")
+        except OSError as exc:
+            self.close()
+            raise SweepError(f"Dask workers at {self._address()} did not answer: "
+                             f"{_one_line(exc)}") from None
+        wrong = {w: (_one_line(v) if isinstance(v, BaseException) else v)
+                 for w, v in versions.items() if v != cornering.__version__}
+        if wrong:
+            self.close()
+            w, v = next(iter(wrong.items()))
+            raise SweepError(f"{len(wrong)} of {len(versions)} Dask workers do not have "
+                             f"cornering {cornering.__version__} installed (e.g. {w}: {v}); "
+                             "install the same version on every worker")
+
+    def _processes(self) -> ProcessPoolExecutor:
+        if self._pool is None:
+            ctx = multiprocessing.get_context(START_METHOD)
+            if START_METHOD == "forkserver":
+                ctx.set_forkserver_preload(PRELOAD)
+            self._pool = ProcessPoolExecutor(max_workers=self.jobs, mp_context=ctx,
+                                             initializer=_quiet_worker)
+        return self._pool
+
+    # -- running ---------------------------------------------------------------------------
+
+    def map(self, fn, items, progress=None, on_result=None, label: str = "item") -> list:
+        """``[fn(item) for item in items]``, run on this sweep's executor, in input order.
+
+        Parameters
+        ----------
+        fn : callable
+            A top-level function (or a :func:`functools.partial` of one) of one item.
+        items : sequence
+            Picklable work items.
+        progress : callable, optional
+            ``progress(done, total)`` after each completed item (in completion order).
+        on_result : callable, optional
+            ``on_result(index, result)`` as each item completes (in completion order).
+        label : str
+            What an item is, for error messages ("scenario", "chunk").
+        """
+        items = list(items)
+        n = len(items)
+        if progress:
+            progress(0, n)
+        if not n:
+            return []
+        if self.kind == "serial" or (self.kind == "processes" and n == 1
+                                     and self._pool is None):
+            return self._serial(fn, items, progress, on_result, label)
+        if self.kind == "processes":
+            return self._run_processes(fn, items, progress, on_result, label)
+        return self._run_dask(fn, items, progress, on_result, label)
+
+    def _done(self, results, i, value, k, n, progress, on_result):
+        results[i] = value
+        if on_result:
+            on_result(i, value)
+        if progress:
+            progress(k, n)
+
+    def _serial(self, fn, items, progress, on_result, label):
+        n = len(items)
+        results = [None] * n
+        for i, item in enumerate(items):
+            try:
+                value = fn(item)
+            except Exception as exc:
+                raise SweepError(f"{label} {i + 1}/{n} failed: {_one_line(exc)}") from exc
+            self._done(results, i, value, i + 1, n, progress, on_result)
+        return results
+
+    def _run_processes(self, fn, items, progress, on_result, label):
+        n = len(items)
+        results = [None] * n
+        pool = self._processes()
+        pending = {pool.submit(fn, item): i for i, item in enumerate(items)}
+        k = 0
+        try:
+            while pending:
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    i = pending.pop(fut)
+                    try:
+                        value = fut.result()
+                    except BrokenProcessPool:
+                        raise SweepError(f"a worker process died while running {label} "
+                                         f"{i + 1}/{n} (killed, or out of memory?)") from None
+                    except Exception as exc:
+                        raise SweepError(f"{label} {i + 1}/{n} failed in a worker process: "
+                                         f"{_one_line(exc)}") from None
+                    k += 1
+                    self._done(results, i, value, k, n, progress, on_result)
+        except BaseException:
+            for fut in pending:
+                fut.cancel()
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
+            raise
+        return results
+
+    def _run_dask(self, fn, items, progress, on_result, label):
+        from distributed import as_completed
+        client = self._connect()
+        n = len(items)
+        results = [None] * n
+        futures = client.map(fn, items, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        k = 0
+        try:
+            for fut in as_completed(futures):
+                i = index[fut.key]
+                if fut.status != "finished":
+                    exc = fut.exception()
+                    name = type(exc).__name__
+                    if name == "KilledWorker":
+                        raise SweepError(f"Dask workers kept dying while running {label} "
+                                         f"{i + 1}/{n} (killed, or out of memory?)")
+                    raise SweepError(f"{label} {i + 1}/{n} failed on a Dask worker: "
+                                     f"{_one_line(exc)}")
+                k += 1
+                self._done(results, i, fut.result(), k, n, progress, on_result)
+        finally:
+            client.cancel([f for f in futures if not f.done()])
+        return results
+
+
+def run(fn, items, jobs: int = 1, scheduler=None, progress=None, on_result=None,
+        label: str = "item") -> list:
+    """One-shot :meth:`Sweep.map`: open an executor, map ``fn`` over ``items``, close it."""
+    with Sweep(jobs, scheduler) as sweep:
+        return sweep.map(fn, items, progress=progress, on_result=on_result, label=label)
+
+
+__all__ = ["Sweep", "SweepError", "run", "default_jobs", "CONNECT_TIMEOUT_S", "START_METHOD"]
