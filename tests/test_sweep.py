@@ -7,6 +7,7 @@ times aside). Also: results in input order, and failures as one-line errors.
 """
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -127,6 +128,10 @@ def test_results_in_input_order_and_worker_errors_in_one_line():
         assert "point 2/3 failed" in str(err.value)
         assert "ValueError: math domain error" in str(err.value)
         assert "\n" not in str(err.value) and "Traceback" not in str(err.value)
+    # a worker process that dies (here: exits at once) is reported, not hung on
+    assert Sweep(jobs=2).kind == "processes"
+    with pytest.raises(SweepError, match=r"a worker process died .* 2 of 2 points unfinished"):
+        run(os._exit, [3, 3], jobs=2, label="point")
     with pytest.raises(ValueError, match="jobs must be"):
         Sweep(jobs=0)
     assert default_jobs() >= 1

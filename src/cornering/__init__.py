@@ -15,11 +15,12 @@ Quick use (SI units in and out)::
 """
 
 from .api import (compare, describe_bike, format_comparison, format_steady, load_bike,
-                  simulate, solve, write_maps)
+                  simulate, solve, validate, write_maps)
 from .params import Bike, ModelError, known_bikes
 from .steady import SteadyResult
 
 __version__ = "0.1.0"
-__all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "describe_bike",
+__all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "validate",
+           "describe_bike",
            "format_steady", "format_comparison", "known_bikes", "Bike", "ModelError",
            "SteadyResult"]

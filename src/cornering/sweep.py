@@ -149,8 +149,12 @@ class Sweep:
         return client
 
     def _address(self) -> str:
-        return self.scheduler if isinstance(self.scheduler, str) else str(
-            getattr(self._client, "scheduler", None) and self._client.scheduler.address)
+        if isinstance(self.scheduler, str):
+            return self.scheduler
+        try:
+            return self.scheduler.scheduler.address
+        except AttributeError:
+            return "the client's scheduler"
 
     def _check_versions(self, client) -> None:
         import cornering
@@ -241,8 +245,8 @@ class Sweep:
                     try:
                         value = fut.result()
                     except BrokenProcessPool:
-                        raise SweepError(f"a worker process died while running {label} "
-                                         f"{i + 1}/{n} (killed, or out of memory?)") from None
+                        raise SweepError(f"a worker process died (killed, or out of memory?) "
+                                         f"with {n - k} of {n} {label}s unfinished") from None
                     except Exception as exc:
                         raise SweepError(f"{label} {i + 1}/{n} failed in a worker process: "
                                          f"{_one_line(exc)}") from None
@@ -271,8 +275,8 @@ class Sweep:
                     exc = fut.exception()
                     name = type(exc).__name__
                     if name == "KilledWorker":
-                        raise SweepError(f"Dask workers kept dying while running {label} "
-                                         f"{i + 1}/{n} (killed, or out of memory?)")
+                        raise SweepError(f"Dask workers kept dying (killed, or out of "
+                                         f"memory?) while running {label} {i + 1}/{n}")
                     raise SweepError(f"{label} {i + 1}/{n} failed on a Dask worker: "
                                      f"{_one_line(exc)}")
                 k += 1

@@ -256,8 +256,8 @@ def settled_columns() -> list[str]:
     return cols
 
 
-__all__ = ["run_scenario", "run_scenarios", "scenario_outcome", "outcome_row", "settled_columns", "extrapolate", "Outcome",
-           "COMPARED", "TOLERANCES"]
+__all__ = ["run_scenario", "run_scenarios", "scenario_outcome", "outcome_row",
+           "settled_columns", "extrapolate", "Outcome", "COMPARED", "TOLERANCES"]
 
 
 def summary_markdown(outcomes: list, rows: list, total_wall: float) -> str:
