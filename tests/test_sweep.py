@@ -8,6 +8,7 @@ times aside). Also: results in input order, and failures as one-line errors.
 
 import math
 import os
+import pickle
 
 import numpy as np
 import pytest
@@ -79,7 +80,9 @@ def test_serial_sweep_is_meaningful(serial):
     assert all(o.passed for o in outcomes), [o.reason for o in outcomes]
     assert {o.scenario.turn for o in outcomes} == {"left", "right"}
     # histories are dropped from sweep outcomes, whatever the executor
-    assert all(o.run.history == {} and o.run.final_state is None for o in outcomes)
+    assert all(r.history == {} and r.final_state is None and r.config.resume is None
+               for o in outcomes for r in (o.run, o.run_cont, o.run_half))
+    assert all(len(pickle.dumps(o)) < 50_000 for o in outcomes)
     assert m.feasible.any() and not m.feasible.all() and np.isfinite(m.max_speed).any()
     # the 63 grid points make more chunks than one per worker
     assert min(N_CHUNKS, m.feasible.size) > 2
@@ -165,6 +168,7 @@ def test_validate_cli_jobs_2(tmp_path):
     # one readable line per scenario in the log (no progress bar: stderr is not a terminal)
     lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("[")]
     assert sorted(ln[:5] for ln in lines) == ["[1/2]", "[2/2]"]
-    assert "\r" not in proc.stderr and "pybullet build time" not in proc.stdout
+    assert "\r" not in proc.stderr
+    assert "pybullet build time" not in proc.stdout + proc.stderr   # workers are muted
     rows = csv_path.read_text().splitlines()[1:]
     assert [r.split(",")[0] for r in rows] == ["whipple-r20-v5", "whipple-r40-v10"]

@@ -57,12 +57,25 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _quiet_worker() -> None:
-    """Worker-process initialiser: stdout belongs to the parent's results, send ours to stderr.
+    """Worker-process initialiser: no output but the errors a work item reports.
 
-    pybullet's C library writes a banner to stdout in every process that imports it.
+    stdout belongs to the parent's results, so a worker's is discarded. pybullet's C library
+    writes a "build time" banner to stderr when imported; one per worker would break the
+    parent's progress bar and logs, so pybullet is imported here with stderr muted.
     """
     try:
-        os.dup2(2, 1)
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 1)
+        saved = os.dup(2)
+        os.dup2(null, 2)
+        try:
+            import pybullet  # noqa: F401
+        except ImportError:
+            pass
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            os.close(null)
     except OSError:
         pass
 

@@ -147,10 +147,16 @@ def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Ou
 
 
 def _slim(run):
-    """A run without its time series and resume state (what a sweep sends back)."""
+    """A run without its time series and resume states (what a sweep sends back).
+
+    A continuation's config holds the run it resumed, history and all: that link goes too.
+    """
     if run is None:
         return None
-    return dataclasses.replace(run, history={}, final_state=None)
+    config = run.config
+    if getattr(config, "resume", None) is not None:
+        config = dataclasses.replace(config, resume=None)
+    return dataclasses.replace(run, history={}, final_state=None, config=config)
 
 
 def scenario_outcome(sc: Scenario, extrapolate_dt: bool = True,
@@ -160,7 +166,7 @@ def scenario_outcome(sc: Scenario, extrapolate_dt: bool = True,
     A top-level function of its arguments alone, so a sweep can run it in another process or on
     a Dask worker and get the same Outcome back. An unexpected exception becomes the outcome's
     ``error`` (one line). Unless ``keep_history``, the runs' time series and resume states are
-    dropped (about 0.6 MB a scenario; nothing in the CSV or the report uses them).
+    dropped (0.6 MB of a 20 kB Outcome; nothing in the CSV or the report uses them).
     """
     try:
         out = run_scenario(sc, extrapolate_dt=extrapolate_dt)
