@@ -245,53 +245,137 @@ def _fill_holes(vd, radius, speed, d, bank, max_speed, x, conv, ok) -> bool:
     return filled
 
 
+#: Work items of a parallel map: the grid points, and then the radii, are split into this many
+#: chunks whatever the number of workers. Every turn (and every radius's limit search) is solved
+#: on its own, so chunking does not change a bit of the result (tests/test_sweep.py).
+N_CHUNKS = 8
+_FIELDS = ("roll", "steer", "steer_torque", "steering_ratio", "slip_front", "slip_rear",
+           "normal_load_front", "normal_load_rear", "lateral_accel")
+
+
+def solve_chunk(bike: Bike, R, V, turn: str = "left", bank: float = 0.0) -> dict:
+    """Stage 1 of a map, a work item: solve grid points (R [m], V [m/s], arrays (n,)).
+
+    Returns plain arrays: ``x`` (n, unknowns; internal signs), ``converged`` and ``feasible``.
+    """
+    vd = VehicleData.from_bike(bike)
+    d = 1.0 if turn == "left" else -1.0
+    R, V = np.asarray(R, dtype=float), np.asarray(V, dtype=float)
+    x, _, conv, ok = _solve_points(vd, R, V, np.full(R.size, d), bank)
+    return dict(x=x, converged=conv, feasible=ok)
+
+
+def finish_columns(bike: Bike, radius, speed, turn: str, bank: float, x, converged,
+                   feasible) -> dict:
+    """Stage 2 of a map, a work item: the grip limit and the reported values of some radii.
+
+    ``radius`` (nr,) and ``speed`` (ns,) span the columns; ``x``, ``converged``, ``feasible``
+    are their stage-1 results, flat in speed-major order (ns·nr). The limit line starts from
+    the fastest feasible grid speed of each radius (:func:`limit_speeds`); grid turns below it
+    that the first guess missed are then re-solved from the turn below (:func:`_fill_holes`).
+    Returns arrays (ns, nr) of :data:`_FIELDS`, ``converged``, ``feasible``, ``outside``, and
+    ``max_speed`` (nr,).
+    """
+    vd = VehicleData.from_bike(bike)
+    d = 1.0 if turn == "left" else -1.0
+    radius, speed = np.asarray(radius, dtype=float), np.asarray(speed, dtype=float)
+    nr, ns = radius.size, speed.size
+    x, conv, ok = np.array(x, dtype=float), np.array(converged), np.array(feasible)
+    R, V = np.tile(radius, ns), np.repeat(speed, nr)
+    D = np.full(R.size, d)
+    shape = (ns, nr)
+    feas = ok.reshape(shape)
+    top = np.array([np.nonzero(feas[:, j])[0].max() if feas[:, j].any() else -1
+                    for j in range(nr)])
+    has = (top >= 0) & (top < ns - 1)
+    v_lo = np.where(top >= 0, speed[np.maximum(top, 0)], np.nan)
+    v_hi = np.where(has, speed[np.minimum(top + 1, ns - 1)], np.nan)
+    x_lo = x.reshape(ns, nr, vd.n_unknowns)[np.maximum(top, 0), np.arange(nr)]
+    max_speed = limit_speeds(bike, radius, v_lo, v_hi, turn, bank=bank, x_lo=x_lo, vd=vd)
+    _fill_holes(vd, radius, speed, d, bank, max_speed, x, conv, ok)
+    _, det = evaluate(vd, np.where(np.isfinite(x), x, 0.0), R, V, D, bank)
+    xi = np.where(ok, steering_ratios(det, R, D), np.nan)
+    vals = dict(roll=d * x[:, 1], steer=d * x[:, 2], steer_torque=d * x[:, 8],
+                steering_ratio=xi, slip_front=d * det["slip_f"], slip_rear=d * det["slip_r"],
+                normal_load_front=x[:, 4], normal_load_rear=x[:, 5], lateral_accel=V ** 2 / R)
+    out = {k: np.where(ok, v, np.nan).reshape(shape) for k, v in vals.items()}
+    out["converged"] = conv.reshape(shape)
+    out["feasible"] = ok.reshape(shape)
+    out["outside"] = (((np.abs(det["slip_f"]) > vd.tyre_f.slip_max_rad)
+                       | (np.abs(det["slip_r"]) > vd.tyre_r.slip_max_rad)) & ok).reshape(shape)
+    out["max_speed"] = max_speed
+    return out
+
+
+def _solve_chunk_item(item) -> dict:
+    return solve_chunk(*item)
+
+
+def _finish_item(item) -> dict:
+    return finish_columns(*item)
+
+
+def _chunks(n: int) -> list:
+    return [c for c in np.array_split(np.arange(n), min(N_CHUNKS, n)) if c.size]
+
+
 def compute_map(bike: Bike, radii=None, speeds=None, n_radius: int = 60, n_speed: int = 60,
-                turn: str = "left", progress=None, bank: float = 0.0) -> CorneringMap:
+                turn: str = "left", progress=None, bank: float = 0.0, jobs: int = 1,
+                scheduler=None) -> CorneringMap:
     """Solve the steady turn on a grid of radius [m] × speed [m/s].
 
     By default the radii are log-spaced over 5–300 m and the speeds linear up to 120 km/h,
-    as in the seed thesis's contour plots. ``progress(done, total)`` is called after each
-    stage. ``max_speed`` is the grip limit per radius, refined between the grid speeds
-    (:func:`limit_speeds`); radii feasible up to the top of the grid keep the top speed, a lower
-    bound.
+    as in the seed thesis's contour plots. ``max_speed`` is the grip limit per radius, refined
+    between the grid speeds (:func:`limit_speeds`); radii feasible up to the top of the grid
+    keep the top speed, a lower bound. ``progress(done, total)`` is called after each stage
+    (after each chunk on an executor).
+
+    ``jobs`` > 1 or a Dask ``scheduler`` (address or client) solves the grid points in
+    :data:`N_CHUNKS` chunks (:func:`solve_chunk`), then the radii in chunks
+    (:func:`finish_columns`), on that executor (:mod:`cornering.sweep`). The result is the same
+    to the bit as the one-batch solve of ``jobs=1``.
     """
     radius = (np.geomspace(*DEFAULT_RADII, n_radius) if radii is None
               else np.asarray(radii, dtype=float))
     speed = (np.linspace(*DEFAULT_SPEEDS, n_speed) if speeds is None
              else np.asarray(speeds, dtype=float))
-    vd = VehicleData.from_bike(bike)
-    d = 1.0 if turn == "left" else -1.0
     nr, ns = radius.size, speed.size
-    R = np.tile(radius, ns)
-    V = np.repeat(speed, nr)
-    D = np.full(R.size, d)
-    if progress:
-        progress(0, 2)
-    x, det, conv, ok = _solve_points(vd, R, V, D, bank)
-    if progress:
-        progress(1, 2)
-    shape = (ns, nr)
-    feas = ok.reshape(shape)
-    # the grip-limit line: from the fastest feasible grid speed of each radius to the next one up
-    top = np.array([np.nonzero(feas[:, j])[0].max() if feas[:, j].any() else -1
-                    for j in range(nr)])
-    has = (top >= 0) & (top < ns - 1)
-    cols = np.arange(nr)
-    v_lo = np.where(top >= 0, speed[np.maximum(top, 0)], np.nan)
-    v_hi = np.where(has, speed[np.minimum(top + 1, ns - 1)], np.nan)
-    x_lo = x.reshape(ns, nr, vd.n_unknowns)[np.maximum(top, 0), cols]
-    max_speed = limit_speeds(bike, radius, v_lo, v_hi, turn, bank=bank, x_lo=x_lo, vd=vd)
-    if _fill_holes(vd, radius, speed, d, bank, max_speed, x, conv, ok):
-        _, det = evaluate(vd, np.where(np.isfinite(x), x, 0.0), R, V, D, bank)
-    xi = np.where(ok, steering_ratios(det, R, D), np.nan)
-    vals = dict(roll=d * x[:, 1], steer=d * x[:, 2], steer_torque=d * x[:, 8],
-                steering_ratio=xi, slip_front=d * det["slip_f"], slip_rear=d * det["slip_r"],
-                normal_load_front=x[:, 4], normal_load_rear=x[:, 5], lateral_accel=V ** 2 / R)
-    fields = {k: np.where(ok, v, np.nan).reshape(shape) for k, v in vals.items()}
-    feas = ok.reshape(shape)
-    outside = (((np.abs(det["slip_f"]) > vd.tyre_f.slip_max_rad)
-                | (np.abs(det["slip_r"]) > vd.tyre_r.slip_max_rad)) & ok).reshape(shape)
-    if progress:
-        progress(2, 2)
-    return CorneringMap(bike.name, radius, speed, conv.reshape(shape), feas, outside,
-                        max_speed=max_speed, **fields)
+    R, V = np.tile(radius, ns), np.repeat(speed, nr)
+    if jobs == 1 and scheduler is None:
+        if progress:
+            progress(0, 2)
+        pts = solve_chunk(bike, R, V, turn, bank)
+        if progress:
+            progress(1, 2)
+        out = finish_columns(bike, radius, speed, turn, bank, pts["x"], pts["converged"],
+                             pts["feasible"])
+        if progress:
+            progress(2, 2)
+    else:
+        out = _map_on_executor(bike, radius, speed, R, V, turn, bank, progress, jobs, scheduler)
+    return CorneringMap(bike.name, radius, speed, out["converged"], out["feasible"],
+                        out["outside"], max_speed=out["max_speed"],
+                        **{k: out[k] for k in _FIELDS})
+
+
+def _map_on_executor(bike, radius, speed, R, V, turn, bank, progress, jobs, scheduler) -> dict:
+    """Both stages of :func:`compute_map` in chunks on a :class:`cornering.sweep.Sweep`."""
+    from .sweep import Sweep
+    nr, ns = radius.size, speed.size
+    grid, cols = _chunks(R.size), _chunks(nr)
+    total = len(grid) + len(cols)
+
+    def step(offset):
+        return (lambda done, _n: progress(offset + done, total)) if progress else None
+    with Sweep(jobs, scheduler) as sweep:
+        parts = sweep.map(_solve_chunk_item, [(bike, R[c], V[c], turn, bank) for c in grid],
+                          progress=step(0), label="map chunk")
+        pts = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+        x = pts["x"].reshape(ns, nr, -1)
+        conv = pts["converged"].reshape(ns, nr)
+        ok = pts["feasible"].reshape(ns, nr)
+        items = [(bike, radius[c], speed, turn, bank, x[:, c].reshape(ns * c.size, -1),
+                  conv[:, c].ravel(), ok[:, c].ravel()) for c in cols]
+        done = sweep.map(_finish_item, items, progress=step(len(grid)),
+                         label="grip-limit chunk")
+    return {k: np.concatenate([p[k] for p in done], axis=-1) for k in done[0]}
