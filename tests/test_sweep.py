@@ -21,7 +21,7 @@ from cornering.validate import outcome_row
 
 # the slowest of the three first, so that with two workers the completion order differs from
 # the input order
-NAMES = ["whipple-r20-v5", "whipple-r40-v10", "venox-r50-v20-left"]
+NAMES = ["benchmark-r20-v5", "benchmark-r40-v10", "venox-r50-v20-left"]
 SCENARIOS = {s.name: s for f in scenario_files() for s in load_scenarios(f)}
 MAP_FIELDS = ("converged", "feasible", "outside_data", "roll", "steer", "steer_torque",
               "steering_ratio", "slip_front", "slip_rear", "normal_load_front",
@@ -118,9 +118,14 @@ def test_chunked_map_equals_the_one_batch_solve_on_the_default_grid():
     """The full 60 × 60 grid: the chunking of the parallel map changes no bit."""
     bike = load_bike("venox")
     ref = compute_map(bike, n_radius=60, n_speed=60)
-    from cornering.maps import _compute_map_chunked
-    m = _compute_map_chunked(bike, None, None, 60, 60, "left", None, 0.0, 1, None)
-    _assert_same_maps(ref, m, f"{N_CHUNKS} chunks in process")
+    from cornering.maps import _map_on_executor
+    radius, speed = ref.radius, ref.speed
+    R, V = np.tile(radius, speed.size), np.repeat(speed, radius.size)
+    out = _map_on_executor(bike, radius, speed, R, V, "left", 0.0, None, 1, None)
+    assert np.array_equal(out["outside"], ref.outside_data)
+    for key in ("converged", "feasible", "max_speed", "roll", "steer", "steer_torque",
+                "steering_ratio", "slip_front", "slip_rear", "normal_load_front"):
+        assert np.array_equal(out[key], getattr(ref, key), equal_nan=True), key
 
 
 def test_results_in_input_order_and_worker_errors_in_one_line():
@@ -161,8 +166,9 @@ def test_validate_cli_jobs_2(tmp_path):
     from pathlib import Path
     exe = Path(sys.executable).with_name("cornering")
     csv_path = tmp_path / "v.csv"
-    proc = subprocess.run([str(exe), "validate", "scenarios/whipple.yaml", "--jobs", "2",
-                           "--csv", str(csv_path)], capture_output=True, text=True,
+    proc = subprocess.run([str(exe), "validate", "scenarios/benchmark.yaml", "--only",
+                           "benchmark-r", "--jobs", "2", "--csv", str(csv_path)],
+                          capture_output=True, text=True,
                           cwd=Path(__file__).parents[1])
     assert proc.returncode == 0, proc.stderr
     # one readable line per scenario in the log (no progress bar: stderr is not a terminal)
@@ -171,4 +177,4 @@ def test_validate_cli_jobs_2(tmp_path):
     assert "\r" not in proc.stderr
     assert "pybullet build time" not in proc.stdout + proc.stderr   # workers are muted
     rows = csv_path.read_text().splitlines()[1:]
-    assert [r.split(",")[0] for r in rows] == ["whipple-r20-v5", "whipple-r40-v10"]
+    assert [r.split(",")[0] for r in rows] == ["benchmark-r20-v5", "benchmark-r40-v10"]
