@@ -62,7 +62,8 @@ def bench_solver(quick: bool):
     t_limits = (time.perf_counter() - t0) * (len(radii) / len(cols))
     t_naive = t_points + t_limits
     j = np.searchsorted(radii, cols)
-    agree = np.nanmax(np.abs(np.array(limits, dtype=float) / m.max_speed[j] - 1.0))
+    limit_inside = m.max_speed[j] < speeds[-1]      # elsewhere the map's value is a lower bound
+    agree = np.nanmax(np.abs(np.array(limits, dtype=float) / m.max_speed[j] - 1.0)[limit_inside])
     print(f"60 x 60 map, vectorised, grip-limit line included: {t_map:.3f} s wall, "
           f"{c_map:.3f} s CPU on one core ({int(m.feasible.sum())} feasible points)")
     note = " (extrapolated from 1/4 of the grid)" if quick else ""
@@ -70,8 +71,8 @@ def bench_solver(quick: bool):
           f"({t_points:.1f} s for the 3600 turns, one solve_turn each, {t_limits:.1f} s for the "
           f"limit line, one max_feasible_speed per radius)")
     print(f"  speed-up of the vectorised map over the per-point solver: {t_naive / t_map:.0f}x")
-    print(f"  one map costs as much as {t_map / t_one:.0f} single solves; limit speeds of the "
-          f"two paths agree to {agree:.1e} (relative)")
+    print(f"  one map costs as much as {t_map / t_one:.0f} single solves; where the grip limit "
+          f"lies inside the grid, the two paths' limit speeds agree to {agree:.1e} (relative)")
 
 
 def _bare_steps_per_second(bike, dt, substeps=1, n=20000, repeat=5):

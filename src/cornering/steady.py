@@ -820,7 +820,7 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
     b, det, R, d, vd = solve_batch(bike, radius, speed=speed, roll=roll, turn=turn, bank=bank,
                                    tyre_stiffness=tyre_stiffness)
     out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0, bank=bank)
-    if not out.ok and speed is not None:
+    if not out.ok and speed is not None and not _beyond_grip(vd, radius, speed, bank):
         # the first guess can miss a turn that exists (strong load transfer at small radii):
         # follow the branch up from a slow, surely held turn
         x = _continue_to(vd, radius, speed, turn, bank)
@@ -839,6 +839,11 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
             limit = _diagnose(vd, radius, turn, vmax, bank)
         out = replace(out, limit=limit, max_feasible_speed=vmax)
     return out
+
+
+def _beyond_grip(vd, radius, speed, bank) -> bool:
+    from .maps import beyond_grip
+    return bool(beyond_grip(vd, np.array([float(radius)]), np.array([float(speed)]), bank)[0])
 
 
 def _continue_to(vd, radius, V, turn, bank=0.0, step=1.15):
