@@ -87,3 +87,17 @@ def test_limit_line_is_the_edge_of_the_feasible_turns(m1, radius):
     assert solve_turn(m1, radius, v_lim * 0.999, find_limit=False).ok
     assert not solve_turn(m1, radius, v_lim * 1.002, find_limit=False).ok
     assert max_feasible_speed(m1, radius) == pytest.approx(v_lim, rel=1.5e-3)
+
+
+def test_a_turn_the_first_guess_misses_is_found_by_continuation(m1):
+    """Motorcycle 1 at R = 5 m, 7.6 m/s (51° of lean): Newton from the first guess fails, but
+    the turn exists; solve_turn follows the branch up in speed and the map fills it in."""
+    vd = VehicleData.from_bike(m1)
+    cold = newton(vd, np.array([5.0]), np.array([1.0]), V=np.array([7.6]))
+    assert not cold.converged[0]
+    res = solve_turn(m1, 5.0, 7.6, find_limit=False)
+    assert res.ok
+    m = compute_map(m1, radii=np.array([5.0]), speeds=np.linspace(2.0, 7.6, 12))
+    assert m.feasible[-1, 0]
+    assert m.roll[-1, 0] == pytest.approx(res.roll, abs=1e-9)
+    assert m.max_speed[0] == pytest.approx(max_feasible_speed(m1, 5.0), rel=1.5e-3)

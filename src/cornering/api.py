@@ -212,6 +212,9 @@ def describe_bike(bike: _params.Bike) -> str:
     tot = bike.total
     add(f"  total mass {tot.mass:.3f} kg; CoM x = {tot.com[0]:.4f} m, z = {tot.com[2]:.4f} m; "
         f"static loads front {nf:.1f} N, rear {nr:.1f} N")
+    add("  tyre model: " + ("ideal, rolling without slip (the Magic Formula set above serves "
+                            "--tyre magic-formula)" if bike.tyre_model == "ideal"
+                            else "Magic Formula (--tyre ideal: rolling without slip)"))
     add("")
     add("mass properties: printed table -> as built (the set the solver and the URDF use)")
 
