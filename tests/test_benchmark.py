@@ -131,3 +131,23 @@ def test_tyre_model_is_selectable_per_run(bicycle):
     assert abs(ideal.slip_rear) < 1e-12 and abs(mf.slip_rear) > 1e-3
     with pytest.raises(ValueError, match="unknown tyre model"):
         with_tyre_model(venox, "slick")
+
+
+def test_benchmark_command_writes_the_comparison(tmp_path):
+    """`cornering benchmark`: CSV and PNG of solver against linear theory, within 0.2 % at 200 m."""
+    import csv
+    import subprocess
+    import sys
+    from pathlib import Path
+    exe = Path(sys.executable).with_name("cornering")
+    proc = subprocess.run([str(exe), "benchmark", "--out", str(tmp_path)], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0, proc.stderr
+    rows = list(csv.DictReader(open(tmp_path / "benchmark_linear.csv")))
+    assert len(rows) == 39 and (tmp_path / "benchmark_linear.png").stat().st_size > 10000
+    for r in rows:
+        v = float(r["speed_mps"])
+        roll, steer, torque = linear_steady_turn(200.0, v)     # the test's own derivation
+        assert float(r["linear_steer_torque_Nm"]) == pytest.approx(torque, rel=1e-12)
+        assert math.radians(float(r["solver_steer_deg"])) == pytest.approx(steer, rel=2e-3)
+        assert abs(float(r["error_steer_torque_Nm"])) < 2e-3 * 0.07

@@ -174,6 +174,22 @@ def write_studies(outdir, radius: float = 50.0, bike: str = "grand-king", turn: 
     return paths
 
 
+def write_benchmark(outdir, radius: float = 200.0, speeds=None, tyre: str | None = None) -> list:
+    """The benchmark bicycle's steady turns against the linear theory: a CSV and a PNG.
+
+    ``radius`` [m]; ``speeds`` [m/s] (default 0.5–10); ``tyre`` as in :func:`prepare` (the
+    bicycle's own is ideal). See :mod:`cornering.benchmark`.
+    """
+    from .benchmark import compare_linear
+    from .plots import benchmark_figure
+    cmp = compare_linear(prepare("benchmark_bicycle", tyre=tyre), radius, speeds)
+    outdir = Path(outdir)
+    paths = [outdir / "benchmark_linear.csv"]
+    write_csv(paths[0], cmp.rows())
+    paths.append(benchmark_figure(cmp, outdir / "benchmark_linear.png"))
+    return paths
+
+
 # --------------------------------------------------------------------------------------------
 # Text, records and files
 # --------------------------------------------------------------------------------------------

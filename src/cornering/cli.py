@@ -212,6 +212,16 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", required=True, metavar="DIR", help="output folder")
     s.add_argument("--right", action="store_true", help="right turn")
 
+    s = sub.add_parser("benchmark", help="the benchmark bicycle's steady turns against the "
+                       "linear theory of Meijaard et al. 2007 (PNG, CSV)")
+    s.add_argument("--radius", type=_positive("radius", "m"), default=200.0,
+                   help="path radius [m] (default 200)")
+    s.add_argument("--max-speed", type=_positive("speed", "m/s"), default=10.0,
+                   help="top of the speed range [m/s] (default 10)")
+    s.add_argument("--tyre", choices=TYRE_MODELS, default=None,
+                   help="tyre model (default the bicycle's: ideal)")
+    s.add_argument("--out", required=True, metavar="DIR", help="output folder")
+
     s = sub.add_parser("validate", help="cross-validate scenarios: simulation against solver")
     s.add_argument("files", nargs="*", metavar="SCENARIO_FILE",
                    help="scenario YAML files (default: every file in scenarios/)")
@@ -321,6 +331,17 @@ def cmd_compare(args) -> int:
     paths = api.write_studies(args.out, radius=args.radius, bike=args.bike,
                               turn="right" if args.right else "left",
                               progress=_progress("compare"))
+    print(f"wrote {len(paths)} files to {args.out}:")
+    for p in paths:
+        print(f"  {p}")
+    return EXIT_OK
+
+
+def cmd_benchmark(args) -> int:
+    """Write the benchmark bicycle's comparison with the linear theory."""
+    import numpy as np
+    speeds = np.linspace(min(0.5, args.max_speed / 2), args.max_speed, 39)
+    paths = api.write_benchmark(args.out, radius=args.radius, speeds=speeds, tyre=args.tyre)
     print(f"wrote {len(paths)} files to {args.out}:")
     for p in paths:
         print(f"  {p}")
@@ -502,7 +523,7 @@ class _Bar:
 
 
 COMMANDS = dict(bikes=cmd_bikes, show=cmd_show, solve=cmd_solve, map=cmd_map, urdf=cmd_urdf,
-                compare=cmd_compare, validate=cmd_validate,
+                compare=cmd_compare, benchmark=cmd_benchmark, validate=cmd_validate,
                 simulate=cmd_simulate)
 
 

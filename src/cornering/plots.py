@@ -281,3 +281,42 @@ def validation_figures(rows: list, outdir) -> list:
     atomic_save_figure(fig, p2, bbox_inches="tight")
     plt.close(fig)
     return [p1, p2]
+
+
+def benchmark_figure(cmp, path):
+    """The benchmark bicycle: solver (dots) against the linear theory (lines) over speed."""
+    v = cmp.speed
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    for ax, key, label, unit, scale in (
+            (axes[0], "roll", "roll angle", "deg", DEG),
+            (axes[1], "steer_torque", "steering torque", "N·m", 1.0)):
+        ax.plot(v, cmp.linear[key] * scale, color="tab:blue", lw=2, label="linear theory "
+                "(g K0 + v² K2) q = (0, T)")
+        ax.plot(v, cmp.solver[key] * scale, "o", ms=4, color="tab:red",
+                label=f"nonlinear solver, {cmp.tyre_model} tyres")
+        ax.set_xlabel("speed [m/s]")
+        ax.set_ylabel(f"{label} [{unit}]")
+        ax.set_title(f"{label}, steady turn of radius {cmp.radius:g} m")
+    axes[1].axhline(0.0, color="0.5", lw=0.8)
+    rel = {k: np.abs(cmp.solver[k] / cmp.linear[k] - 1.0) for k in ("roll", "steer")}
+    axes[2].semilogy(v, rel["roll"], "o-", ms=3, label="roll")
+    axes[2].semilogy(v, rel["steer"], "s-", ms=3, label="steer")
+    t_scale = np.max(np.abs(cmp.linear["steer_torque"]))
+    axes[2].semilogy(v, np.abs(cmp.solver["steer_torque"] - cmp.linear["steer_torque"])
+                     / t_scale, "^-", ms=3, label="torque error / max |T|")
+    axes[2].set_xlabel("speed [m/s]")
+    axes[2].set_ylabel("relative difference")
+    axes[2].set_title("solver against linear theory")
+    from .benchmark import CAPSIZE_SPEED, WEAVE_SPEED
+    for ax in axes:
+        for vc, name in ((WEAVE_SPEED, "weave"), (CAPSIZE_SPEED, "capsize")):
+            ax.axvline(vc, color="0.6", ls="--", lw=0.9)
+            ax.text(vc, 0.98, f" {name}\n {vc:.2f} m/s", transform=ax.get_xaxis_transform(),
+                    va="top", fontsize=8, color="0.35")
+        ax.grid(True, which="both", alpha=0.25)
+        ax.legend(fontsize=8, loc="lower right" if ax is not axes[2] else "upper left")
+    fig.suptitle("Whipple benchmark bicycle (Meijaard et al. 2007): steady turns", fontsize=12)
+    fig.tight_layout()
+    atomic_save_figure(fig, path)
+    plt.close(fig)
+    return path
