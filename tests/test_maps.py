@@ -8,9 +8,10 @@ same answers point by point, and chunking the batch must not change a single bit
 import numpy as np
 import pytest
 
-from cornering.maps import _feasible, _solve_points, beyond_grip, compute_map, grip_coefficient
+from cornering.maps import _feasible, _solve_points, compute_map
 from cornering.params import load_bike
-from cornering.steady import VehicleData, evaluate, max_feasible_speed, newton, solve_turn
+from cornering.steady import (VehicleData, beyond_grip, evaluate, grip_coefficient,
+                              max_feasible_speed, newton, solve_turn)
 
 RADII = np.array([6.0, 12.0, 25.0, 60.0, 150.0])
 SPEEDS = np.array([2.0, 6.0, 11.0, 17.0, 24.0, 31.0])

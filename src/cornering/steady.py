@@ -841,8 +841,38 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
     return out
 
 
+def grip_coefficient(vd: VehicleData) -> float:
+    """An upper bound on any tyre's in-road-plane force per unit normal load.
+
+    With the friction ellipse the tyre's horizontal force is at most D0 + S_V, i.e.
+    N·(d4/(1 + d7 γ²) + |d6| γ) (tyre.py), largest when F_x = 0; this is its maximum over camber
+    0–90°, for the grippier tyre, with 0.1 % added for the sampling.
+    """
+    gam = np.linspace(0.0, 0.5 * np.pi, 4001)
+    return 1.001 * max(float(np.max(p.d4 / (1.0 + p.d7 * gam ** 2) + abs(p.d6) * gam))
+                       for p in (vd.tyre_f, vd.tyre_r))
+
+
+def beyond_grip(vd: VehicleData, R, V, bank=0.0):
+    """Turns that no tyre can hold, whatever the attitude: a cheap certificate, no solve.
+
+    On a flat road the normal loads sum to m g and the CoM needs the horizontal force
+    m (V/R)² R_G, with R_G at least R minus the largest distance ``reach`` from the rear contact
+    to the CoM. No equilibrium exists when that force exceeds :func:`grip_coefficient` · m g.
+    Banked roads and ideal tyres are not screened (all False).
+    """
+    R = np.asarray(R, dtype=float)
+    if np.any(bank) or vd.ideal:
+        return np.zeros(R.shape, dtype=bool)
+    r_rear = vd.rho_r + vd.t_r
+    reach = r_rear + max(float(np.linalg.norm(vd.c_r - vd.wc_r)),
+                         float(np.linalg.norm(vd.c_f - vd.axis_point)
+                               + np.linalg.norm(vd.axis_point - vd.wc_r)))
+    omega2 = (np.asarray(V, dtype=float) / R) ** 2
+    return omega2 * np.maximum(R - reach, 0.0) > grip_coefficient(vd) * vd.g
+
+
 def _beyond_grip(vd, radius, speed, bank) -> bool:
-    from .maps import beyond_grip
     return bool(beyond_grip(vd, np.array([float(radius)]), np.array([float(speed)]), bank)[0])
 
 
