@@ -102,3 +102,11 @@ def test_a_turn_the_first_guess_misses_is_found_by_continuation(m1):
     assert m.feasible[-1, 0]
     assert m.roll[-1, 0] == pytest.approx(res.roll, abs=1e-9)
     assert m.max_speed[0] == pytest.approx(max_feasible_speed(m1, 5.0), rel=1.5e-3)
+
+
+def test_an_infeasible_turn_beside_a_missed_branch_names_its_limit(m1):
+    """R = 5 m at 12 m/s: not held; the diagnosis follows the branch to the limit speed."""
+    res = solve_turn(m1, 5.0, 12.0)
+    assert not res.ok
+    assert "largest feasible speed" in res.message() and "grip" in res.limit
+    assert res.max_feasible_speed == pytest.approx(max_feasible_speed(m1, 5.0))

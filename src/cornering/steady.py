@@ -939,7 +939,10 @@ def _diagnose(vd, radius, turn, vmax, bank=0.0):
     """Name the limit when Newton found no solution: look just below the largest feasible speed."""
     if vmax is None:
         return "no steady turn exists even at low speed"
-    ok, x, _ = _feasible_at(vd, radius, vmax, turn, bank=bank)
+    # the turn at vmax, followed up from a slow one (the first guess can miss it)
+    x = _continue_to(vd, radius, vmax, turn, bank)
+    if x is None:
+        return "no steady turn was found at this speed"
     R = np.array([float(radius)])
     d = np.array([_direction(turn)])
     _, det = evaluate(vd, x, R, np.array([vmax]), d, bank)
