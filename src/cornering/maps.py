@@ -14,7 +14,8 @@ import numpy as np
 
 from . import tyre as tl
 from .params import Bike
-from .steady import VehicleData, beyond_grip, evaluate, newton, steering_ratios
+from .steady import (VehicleData, beyond_grip, evaluate, newton, steering_ratios,
+                     tyre_sides)
 
 DEFAULT_RADII = (5.0, 300.0)        # m, as the thesis
 DEFAULT_SPEEDS = (1.0, 120.0 / 3.6)  # m/s, up to 120 km/h
@@ -60,8 +61,7 @@ def _feasible(vd: VehicleData, x, det, d):
     ok = (x[:, 4] > 0) & (x[:, 5] > 0)
     if vd.ideal:
         return ok
-    for p, load, fx, slip, gam in ((vd.tyre_f, x[:, 4], x[:, 7], det["slip_f"], det["camber_f"]),
-                                   (vd.tyre_r, x[:, 5], x[:, 6], det["slip_r"], det["camber_r"])):
+    for _, p, load, fx, slip, gam, _fy in tyre_sides(vd, x, det):
         d0 = p.d4 * np.abs(load) / (1.0 + p.d7 * gam ** 2)
         ok &= (load > 0) & (np.abs(fx) < d0)
         peak = tl.peak_slip(p, d * gam, np.maximum(load, 1e-9),
@@ -95,8 +95,7 @@ def _solve_points(vd, R, V, D, bank=0.0, x0=None):
 def _side_utilisation(vd: VehicleData, x, det, d):
     """Each tyre's lateral force over its peak at the same camber, load and F_x: (n, 2)."""
     out = []
-    for p, load, fx, fy, gam in ((vd.tyre_f, x[:, 4], x[:, 7], det["fy_f"], det["camber_f"]),
-                                 (vd.tyre_r, x[:, 5], x[:, 6], det["fy_r"], det["camber_r"])):
+    for _, p, load, fx, _slip, gam, fy in tyre_sides(vd, x, det):
         peak = tl.peak_force(p, d * gam, np.maximum(load, 1e-9), fx)
         out.append(d * fy / np.maximum(peak, 1e-9))
     return np.column_stack(out)

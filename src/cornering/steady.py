@@ -395,16 +395,26 @@ def _solve_one(J, r):
         return np.linalg.lstsq(J, -r, rcond=None)[0]
 
 
+def tyre_sides(vd: VehicleData, x, details):
+    """Per tyre, front then rear: ``(name, params, load, F_x, slip, camber, F_y)``.
+
+    Arrays over the batch, internal (left-positive) signs; ``x`` the states and ``details``
+    those of :func:`evaluate`.
+    """
+    return (("front", vd.tyre_f, x[:, 4], x[:, 7], details["slip_f"], details["camber_f"],
+             details["fy_f"]),
+            ("rear", vd.tyre_r, x[:, 5], x[:, 6], details["slip_r"], details["camber_r"],
+             details["fy_r"]))
+
+
 def _peak_residual(vd: VehicleData, x, det, d, side):
     """Slip of tyre ``side`` (0 front, 1 rear) beyond its force peak [rad], into the turn."""
     out = np.empty(x.shape[0])
-    for s_, p, key, load, fx in ((0, vd.tyre_f, "f", x[:, 4], x[:, 7]),
-                                 (1, vd.tyre_r, "r", x[:, 5], x[:, 6])):
+    for s_, (_, p, load, fx, slip, gam, _fy) in enumerate(tyre_sides(vd, x, det)):
         m = side == s_
         if m.any():
-            peak = tl.peak_slip(p, d[m] * det[f"camber_{key}"][m], np.maximum(load[m], 1e-9),
-                                fx[m])
-            out[m] = d[m] * det[f"slip_{key}"][m] - peak
+            peak = tl.peak_slip(p, d[m] * gam[m], np.maximum(load[m], 1e-9), fx[m])
+            out[m] = d[m] * slip[m] - peak
     return out
 
 
@@ -649,17 +659,6 @@ def steering_class(xi: float) -> str:
     return "oversteer" if xi > 1 else "understeer"
 
 
-def steering_ratio(details, i, R, d) -> tuple[float, str]:
-    """Steering ratio ξ of turn ``i`` of a batch and its class (see :func:`steering_ratios`)."""
-    k = details["kin"]
-    one = dict(kin=dict(rc=k["rc"]._replace(point=k["rc"].point[i:i + 1],
-                                            lateral=k["rc"].lateral[i:i + 1]),
-                        fc=k["fc"]._replace(point=k["fc"].point[i:i + 1],
-                                            lateral=k["fc"].lateral[i:i + 1])))
-    xi = float(steering_ratios(one, np.array([float(R)]), np.array([float(d)]))[0])
-    return xi, steering_class(xi)
-
-
 def _kinematic_steer(details, i) -> float:
     k = details["kin"]
     fr, ff = k["rc"].forward[i], k["fc"].forward[i]
@@ -669,10 +668,8 @@ def _kinematic_steer(details, i) -> float:
 def _feasibility(vd: VehicleData, x, details, i, d):
     """Is each tyre on the stable side of its force peak? Returns (ok, limit text)."""
     worst = None
-    for side, p, load, fx in (("front", vd.tyre_f, x[i, 4], x[i, 7]),
-                              ("rear", vd.tyre_r, x[i, 5], x[i, 6])):
-        slip = details[f"slip_{side[0]}"][i]
-        gamma = details[f"camber_{side[0]}"][i]
+    for side, p, loads, fxs, slips, gammas, _fy in tyre_sides(vd, x, details):
+        load, fx, slip, gamma = loads[i], fxs[i], slips[i], gammas[i]
         if load <= 0:
             return False, f"the {side} tyre lifts off the ground (normal load {load:.0f} N)"
         if vd.ideal:
@@ -706,7 +703,8 @@ def _result(bike: Bike, vd, x_full, res_norm, iters, conv, R, d, details, i, war
             warn.append(f"{side} slip {math.degrees(abs(slip)):.2f} deg is outside the tyre data "
                         f"(beyond lambda_max = {math.degrees(p.slip_max_rad):.2f} deg)")
     parts = {k_: float(di * v[i]) for k_, v in details["steer_parts"].items()}
-    xi, cls = steering_ratio(details, i, float(R[i]), di) if conv[i] else (math.nan, "unknown")
+    xi = float(steering_ratios(details, R, d)[i]) if conv[i] else math.nan
+    cls = steering_class(xi) if conv[i] else "unknown"
     k = details["kin"]
     total_com = (vd.m_f * k["com_f"][i] + vd.m_r * k["com_r"][i]) / vd.mass
     com_radius = float(np.linalg.norm((total_com - details["centre"][i])[:2]))
@@ -833,10 +831,10 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
         limit = out.limit
         v_target = out.speed if speed is not None else math.sqrt(
             bike.gravity * radius * math.tan(roll))
-        vmax = max_feasible_speed(bike, radius, turn, v_hint=v_target, vd=vd, bank=bank) \
-            if find_limit else None
+        vmax, x_max = (_fastest_held(vd, radius, turn, v_target, 1e-3, bank) if find_limit
+                       else (None, None))
         if limit is None:
-            limit = _diagnose(vd, radius, turn, vmax, bank)
+            limit = _diagnose(vd, radius, turn, vmax, x_max, bank)
         out = replace(out, limit=limit, max_feasible_speed=vmax)
     return out
 
@@ -909,17 +907,22 @@ def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: fl
     then bisects the last step. Returns None when not even the slowest speed is feasible.
     """
     vd = vd or VehicleData.from_bike(bike)
-    v = min(0.3 * math.sqrt(bike.gravity * radius), v_hint)
+    return _fastest_held(vd, radius, turn, v_hint, rel_tol, bank)[0]
+
+
+def _fastest_held(vd, radius, turn, v_hint, rel_tol, bank):
+    """:func:`max_feasible_speed` and the state of that turn: ``(speed, x)``, or (None, None)."""
+    v = min(0.3 * math.sqrt(vd.g * radius), v_hint)
     ok, x, _ = _feasible_at(vd, radius, v, turn, bank=bank)
     if not ok:
-        return None
+        return None, None
     lo, x_lo = v, x
     hi = None
     step = 1.15
     while hi is None:
         v_next = lo * step
         if v_next > 300:
-            return lo
+            return lo, x_lo
         ok, x, _ = _feasible_at(vd, radius, v_next, turn, x0=x_lo, bank=bank)
         if ok:
             lo, x_lo = v_next, x
@@ -932,26 +935,22 @@ def max_feasible_speed(bike: Bike, radius: float, turn: str = "left", v_hint: fl
             lo, x_lo = mid, x
         else:
             hi = mid
-    return lo
+    return lo, x_lo
 
 
-def _diagnose(vd, radius, turn, vmax, bank=0.0):
-    """Name the limit when Newton found no solution: look just below the largest feasible speed."""
+def _diagnose(vd, radius, turn, vmax, x, bank=0.0):
+    """Name the limit when Newton found no solution.
+
+    ``x`` is the turn at the largest feasible speed ``vmax`` (:func:`_fastest_held`).
+    """
     if vmax is None:
         return "no steady turn exists even at low speed"
-    # the turn at vmax, followed up from a slow one (the first guess can miss it)
-    x = _continue_to(vd, radius, vmax, turn, bank)
-    if x is None:
-        return "no steady turn was found at this speed"
     R = np.array([float(radius)])
     d = np.array([_direction(turn)])
     _, det = evaluate(vd, x, R, np.array([vmax]), d, bank)
     utils = []
-    for side, p, load, fx in (("front", vd.tyre_f, x[0, 4], x[0, 7]),
-                              ("rear", vd.tyre_r, x[0, 5], x[0, 6])):
-        slip = abs(det[f"slip_{side[0]}"][0])
-        gam = abs(det[f"camber_{side[0]}"][0])
-        utils.append((slip / float(tl.peak_slip(p, gam, load, fx)), side))
+    for side, p, load, fx, slip, gam, _fy in tyre_sides(vd, x, det):
+        utils.append((abs(slip[0]) / float(tl.peak_slip(p, abs(gam[0]), load[0], fx[0])), side))
     side = max(utils)[1]
     return (f"the {side} tyre's lateral grip is exhausted (the {side} slip reaches its force peak "
             f"first as speed rises)")
