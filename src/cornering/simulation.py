@@ -755,10 +755,12 @@ def _lagged(forces, h: float, lag: float, start: float | None = None):
     steady state, the only thing compared, is the unfiltered law's.
     """
     a = h / lag
-    state = [0.0 if start is None else float(start)]
+    y0 = 0.0 if start is None else float(start)
+    state = [y0, y0]           # the filtered force, and its value before the latest update
 
     def law(slip, camber, load, kappa):
         fx, fy, mz = forces(slip, camber, load, kappa)
+        state[1] = state[0]
         state[0] += a * (fy - state[0])
         return fx, state[0], mz
     law.state = state
@@ -1070,7 +1072,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     final_state = dict(engine.capture(), bike=bike.name, turn=turn, radius=radius, speed=speed,
                        controller=ctrl_before, centre=(float(cx), float(cy), 0.0), dt=dt,
                        substeps=substeps,
-                       tyre_lag=(tuple(k[4].state[0] for k in (front_k, rear_k))
+                       # the filters as they were before this last step's update, as the
+                       # state and the controller are: a resumed run repeats that update
+                       tyre_lag=(tuple(k[4].state[1] for k in (front_k, rear_k))
                                  if lag_h is not None else None))
     steps = step + 1
     wall = time.perf_counter() - wall0
