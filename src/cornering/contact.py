@@ -37,19 +37,24 @@ class Contact(NamedTuple):
     rolling_radius: np.ndarray  #: rho + t cos γ [m]
 
 
-def _dot(a, b):
+def dot(a, b):
+    """Dot product along the last axis of (..., 3) arrays."""
     return np.einsum("...i,...i->...", a, b)
 
 
-def _cross(a, b):
-    """Cross product along the last axis (np.cross is several times slower on small rows)."""
+def cross(a, b):
+    """Cross product along the last axis; several times faster than np.cross on (n, 3) rows."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def _unit(v):
-    return v / np.sqrt(_dot(v, v))[..., None]
+    return v / np.sqrt(dot(v, v))[..., None]
 
 
 def torus_contact(centre, axis, rho, t, normal) -> Contact:
@@ -63,12 +68,12 @@ def torus_contact(centre, axis, rho, t, normal) -> Contact:
         Torus centre-circle radius and crown radius [m].
     """
     centre, axis, normal = (np.asarray(v, dtype=float) for v in (centre, axis, normal))
-    na = _dot(normal, axis)
+    na = dot(normal, axis)
     v = normal - na[..., None] * axis
     u = -_unit(v)
     point = centre + np.asarray(rho)[..., None] * u - np.asarray(t)[..., None] * normal
-    f = _unit(_cross(axis, normal))
-    lat = _cross(normal, f)
+    f = _unit(cross(axis, normal))
+    lat = cross(normal, f)
     camber = np.arcsin(np.clip(-na, -1.0, 1.0))
     return Contact(point, u, f, lat, camber, rho + t * np.cos(camber))
 

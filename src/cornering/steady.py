@@ -38,6 +38,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import tyre as tl
+from .contact import cross as _cross
+from .contact import dot as _dot
 from .contact import torus_contact
 from .surface import CONTACT_PASSES
 from .params import Bike
@@ -47,21 +49,6 @@ EY = np.array([0.0, 1.0, 0.0])
 
 N_UNKNOWNS = 9
 IDX = dict(psi=0, phi=1, delta=2, mu=3, nf=4, nr=5, sr=6, sf=7, tau=8, fy_f=9, fy_r=10)
-
-
-def _cross(a, b):
-    """Cross product along the last axis; faster than np.cross for (n, 3) arrays."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a1 * b2 - a2 * b1
-    out[..., 1] = a2 * b0 - a0 * b2
-    out[..., 2] = a0 * b1 - a1 * b0
-    return out
-
-
-def _dot(a, b):
-    return np.einsum("...i,...i->...", a, b)
 
 
 def _rot_zxy(psi, phi, mu):
