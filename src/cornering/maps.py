@@ -71,7 +71,7 @@ def _feasible(vd: VehicleData, x, det, d):
 
 
 def _solve_points(vd, R, V, D, bank=0.0, x0=None):
-    """Solve a flat batch of turns; returns (x (n, 9), details, converged, feasible).
+    """Solve a flat batch of turns; returns (x (n, unknowns), details, converged, feasible).
 
     Turns that :func:`beyond_grip` rules out are not solved (not converged, not feasible).
     """
