@@ -1,0 +1,1 @@
+bikes/benchmark_bicycle.yaml
