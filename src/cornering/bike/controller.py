@@ -67,7 +67,28 @@ The loops, from the outside in:
    ±0.1° (std(roll) 7.7e-4 rad); the floor (41 N·m/rad) settles it in 21 s. A stiffer servo
    for every bike is not the answer: at 24 rad/s the Yamaha (0.20 kg·m²) at R = 120 m,
    V = 30 m/s oscillated, at 32 rad/s it capsized in 4 s (measured).
-4. **Speed loop**: ``τ_drive = f·m·g·r_r + K_pv (V_t − V) + K_iv ∫(V_t − V)`` on the rear axle, with
+4. **Lean-in phase** (from the simple guess or upright, on a flat road; the simulation decides
+   when it ends). Before the rider takes the target circle, the path loop is given no error and
+   the roll the curve needs is learnt from the path's curvature instead::
+
+       φ_t = atan(V_t²/(g R)) + φ_l,     dφ_l/dt = k_l · V_t (V_t/R − χ̇) / g_lat
+
+   with χ the course of the rear contact (the direction of its velocity; χ̇ = v/ρ on a path of
+   radius ρ), ``g_lat = g/cos²φ0`` and ``k_l = LEARN_RATE·sqrt(s)``. What the rider knows: the
+   target speed and radius, and how the path curves; never the solver's roll. Once the
+   low-passed error (time constant ``LEARN_FILTER``) has stayed small for a while, the
+   simulation takes the circle tangent to the path, ``φ_l`` stays in the roll target as a
+   learnt feed-forward and the path loop starts from zero error, its integral left with only
+   what ``φ_l`` missed. Without this phase the path integral alone learns the knife-edge roll's
+   offset (4° on the Venox at 43°), the radius runs a metre wide and the slow path loop needs
+   18 s (median over the cross-validation set) to bring it back; with it, 9 s (measured,
+   ``benchmarks/bench.py --settle``). The phase uses the course, not the rear frame's yaw
+   rate: the yaw rate carries the weave, and fed back it kept a 1 Hz weave going on the Venox
+   at 43° (measured); the course is what the path loop's radial velocity sees too. Keeping
+   the learning on after the circle is taken (two integrators in cascade with the path
+   integral) made 4 of 51 scenarios ring, and a faster path loop (0.7–0.85 rad/s) made
+   4–26 of them not settle (measured).
+5. **Speed loop**: ``τ_drive = f·m·g·r_r + K_pv (V_t − V) + K_iv ∫(V_t − V)`` on the rear axle, with
    ``K_pv = m_eff r_r / T_speed`` and ``K_iv = K_pv / T_speed_i``; ``m_eff`` includes the wheels'
    spin inertia over their radius squared.
 
@@ -115,7 +136,7 @@ SERVO_INERTIA_FLOOR = 0.16
 PATH_RATE_FILTER = 0.0
 #: Path loop bandwidth: triple pole at −ω [rad/s], and its floor as a multiple of the yaw rate V/R.
 PATH_BANDWIDTH = 0.5
-PATH_BANDWIDTH_PER_YAW_RATE = 0.8
+PATH_BANDWIDTH_PER_YAW_RATE = 0.6
 #: Lean-in phase (before the target circle is taken): rate [1/s] at which the roll correction
 #: integrates the lateral-acceleration error, V_t²(1/R − ω/v), over ``g_lat``; ω the rear
 #: frame's yaw rate and v the speed, what the rider feels (see the module docstring).

@@ -245,11 +245,15 @@ class SimConfig:
     tyre_stiffness, tyre_damping : float
         Radial spring [N/m] and damper [N·s/m] of each tyre.
     init : {"guess", "upright", "analytic"}
-        Initial state: roll atan(V²/gR) and steer p/R on the circle; upright and straight (the
-        rider leans in with the path loop off, then holds the circle tangent to the rear
-        contact's path at that moment, ``diagnostics["capture_time"]``); or the steady-state
-        solver's pose, given as ``initial_attitude`` (the only use of the solver; the caller
-        solves, this module never imports a solver).
+        Initial state: roll atan(V²/gR) and steer p/R on the circle; upright and straight; or
+        the steady-state solver's pose, given as ``initial_attitude`` (the only use of the
+        solver; the caller solves, this module never imports a solver). From the guess and
+        from upright (on a flat road) the rider first leans in with the path loop off,
+        learning the roll that holds the curvature 1/R from the path's own curvature
+        (:mod:`cornering.bike.controller`, the lean-in phase), then holds the circle tangent
+        to the rear contact's path at that moment (``diagnostics["capture_time"]``); the
+        settle test waits a whole window after it. On a banked road the guess holds its
+        first circle (the cone's axis) from the start.
     separate_rider : bool
         Rider as a link of its own (same assemblies either way).
     gui : bool

@@ -87,7 +87,7 @@ def _modes_stability(bike, steady):
     if grow:
         m = max(grow, key=lambda m: m.real)
         return True, (f"the {m.name} mode grows (real part {m.real:+.3g} 1/s at "
-                      f"{abs(m.imag) / (2 * math.pi):.2f} Hz)")
+                      f"{m.frequency_hz:.2f} Hz)")
     return False, "every oscillatory mode decays"
 
 
