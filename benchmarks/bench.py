@@ -270,9 +270,17 @@ def _fixed_threshold_settled(h, lo, hi, radius, speed):
             and abs(w * r / v - 1.0) <= 5e-4)
 
 
-def _long_run(sc, duration):
-    """One cross-validation scenario's settling run, never declared settled, for ``duration``."""
+def _long_run(sc, duration, before=False):
+    """One cross-validation scenario's settling run, never declared settled, for ``duration``.
+
+    ``before``: the rider as before issue 20 (no lean-in phase from the guess, the path loop's
+    bandwidth floor 0.8 of the yaw rate), set in this (worker) process for this run.
+    """
     import cornering.api as api
+    import cornering.bike.controller as controller
+    import cornering.bike.simulation as simulation
+    simulation.LEARN_LEAN = not before
+    controller.PATH_BANDWIDTH_PER_YAW_RATE = 0.8 if before else 0.6
     from cornering.bike.params import physical
     from cornering.bike.simulation import TYRE_STIFFNESS
     from cornering.common.compare import solver_state
@@ -285,54 +293,64 @@ def _long_run(sc, duration):
                        init=sc.init, bank_deg=math.degrees(sc.bank),
                        separate_rider=bike.rider is not None and not sc.posture.neutral,
                        thresholds=SettleThresholds(yaw_consistency_rel=-1.0))   # never settles
-    return sc.name, sol.radius, sol.speed, solver_state(sol), run.history
+    simulation.LEARN_LEAN, controller.PATH_BANDWIDTH_PER_YAW_RATE = True, 0.6
+    return sc.name, sol.radius, sol.speed, solver_state(sol), run.history, before
 
 
 def bench_settle(jobs: int = 2, duration: float = 60.0):
-    """The settle test over the cross-validation set, before and after, on the same runs.
+    """Settling over the cross-validation set, before and after, in the same run.
 
-    Each scenario's settling run is simulated once for ``duration`` without stopping; both
-    settle tests are then replayed over its history every 0.1 s (as the step loop checks): the
-    simulated time each declares settled, and how far the window means it settles on are from
-    the same run's last window (its steady state), per compared quantity, as a fraction of the
-    tolerance.
+    Each scenario's settling run is simulated for ``duration`` without stopping, once with the
+    rider as it was (today's path: no lean-in phase) and once as it is; both settle tests (the
+    fixed thresholds it had, the statistical one now) are then replayed over each history every
+    0.1 s, as the step loop checks: the simulated time each declares settled, and how far the
+    window it settles on is from the same run's last window (its steady state), the worst
+    compared quantity as a fraction of its tolerance.
     """
     from cornering.common.compare import TOLERANCES
     from cornering.common.settle import SettleThresholds, check_settled
     from cornering.common.sweep import run as sweep_run
     from cornering.harness.scenario import load_scenario_files, scenario_files
     scs = [s for s in load_scenario_files(scenario_files()) if not s.error]
-    t0 = time.perf_counter()
     import functools
-    runs = sweep_run(functools.partial(_long_run, duration=duration), scs, jobs=jobs)
-    print(f"settle test: {len(runs)} cross-validation scenarios, each simulated {duration:g} s "
-          f"({time.perf_counter() - t0:.0f} s wall, {jobs} jobs); both tests replayed on the "
-          "same histories")
+    t0 = time.perf_counter()
+    items = [(sc, before) for before in (True, False) for sc in scs]
+    runs = sweep_run(functools.partial(_long_run_item, duration=duration), items, jobs=jobs)
+    print(f"settle test: {len(scs)} cross-validation scenarios, each settling run simulated "
+          f"{duration:g} s with the rider before and after issue 20 ({time.perf_counter() - t0:.0f}"
+          f" s wall, {jobs} jobs); both settle tests replayed on the same histories")
     th = SettleThresholds()
     n = 200
-    results = {"fixed thresholds (before)": [], "statistical (now)": []}
-    for name, radius, speed, sol, h in runs:
+    results = {}
+    for name, radius, speed, sol, h, before in runs:
         last = {q: np.mean(h[q][-n:]) for q in TOLERANCES}
-        for label, test in (("fixed thresholds (before)",
+        rider = "rider before" if before else "rider now"
+        for label, test in (("fixed thresholds",
                              lambda lo, hi: _fixed_threshold_settled(h, lo, hi, radius, speed)),
-                            ("statistical (now)",
+                            ("statistical test",
                              lambda lo, hi: check_settled(h, lo, hi, radius, speed, th).settled)):
             at = next((hi for hi in range(2 * n, len(h["t"]) + 1, 10) if test(hi - n, hi)), None)
+            res = results.setdefault(f"{rider}, {label}", [])
             if at is None:
-                results[label].append((math.inf, math.nan))
+                res.append((math.inf, math.nan))
                 continue
             dev = max(abs(np.mean(h[q][at - n:at]) - last[q]) / TOLERANCES[q].limit(sol[q])
                       for q in TOLERANCES)
-            results[label].append((h["t"][at - 1], dev))
-    base = statistics.median(t for t, _ in results["fixed thresholds (before)"])
+            res.append((h["t"][at - 1], dev))
+    base = statistics.median(t for t, _ in results["rider before, fixed thresholds"])
     for label, res in results.items():
         ts = [t for t, _ in res]
         devs = [d for _, d in res if math.isfinite(d)]
         med = statistics.median(ts)
-        print(f"  {label:27s}: median settle {med:5.2f} s simulated ({med / base:.2f}x the "
-              f"fixed thresholds'), slowest {max(ts):.2f} s, {sum(math.isinf(t) for t in ts)} "
-              f"never; settled window mean off the run's steady state by at most "
-              f"{max(devs):.3f} of a tolerance (median {statistics.median(devs):.3f})")
+        print(f"  {label:34s}: median settle {med:5.2f} s simulated ({med / base:.2f}x today's "
+              f"path), slowest {max(ts):.2f} s, {sum(math.isinf(t) for t in ts)} never; the "
+              f"window settled on is off the run's steady state by at most {max(devs):.3f} of a "
+              f"tolerance (median {statistics.median(devs):.3f})")
+
+
+def _long_run_item(item, duration):
+    sc, before = item
+    return _long_run(sc, duration, before)
 
 
 def bench_envelope(n: int, seed: int = 0, jobs: int = 2):

@@ -276,6 +276,22 @@ def validate(scenarios, extrapolate_dt: bool = True, jobs: int = 1, scheduler=No
                          progress=progress, on_outcome=on_outcome, keep_history=keep_history)
 
 
+def envelope(n: int, seed: int = 0, bikes=None, extrapolate_dt: bool = True, jobs: int = 1,
+             scheduler=None, progress=None, on_outcome=None) -> list:
+    """``validate --envelope``: ``n`` random solver-held turns per bike, run and classified.
+
+    ``bikes``: names or aliases (default the five seed motorcycles). Returns an
+    :class:`cornering.harness.envelope.EnvelopeOutcome` per turn (its ``klass`` is pass,
+    mismatch, unstable, controller or outside tyre data); see
+    :mod:`cornering.harness.envelope` for the draw, ``pass_rates``, ``summary_text``,
+    ``envelope_row`` and ``write_envelope_report``.
+    """
+    from .harness import envelope as env
+    turns = env.draw_turns(tuple(bikes) if bikes else env.SEED_BIKES, n, seed)
+    return env.run_envelope(turns, extrapolate_dt=extrapolate_dt, jobs=jobs,
+                            scheduler=scheduler, progress=progress, on_outcome=on_outcome)
+
+
 def write_studies(outdir, radius: float = 50.0, bike="grand-king", turn: str = "left",
                   progress=None, speeds=None) -> list:
     """Chapter-5 style comparison figures and their CSV: postures, banks, hub motors, bikes.
