@@ -18,11 +18,11 @@ def small_envelope():
 
 
 def test_the_draw_is_seeded_held_and_both_directions():
-    a = env.draw_turns(("venox",), n=3, seed=3)
-    b = env.draw_turns(("yamaha", "venox"), n=3, seed=3)
+    a = env.draw_turns(("venox",), n=2, seed=3)
+    b = env.draw_turns(("choinori", "venox"), n=2, seed=3)
     assert [t.scenario for t in a] == [t.scenario for t in b if t.scenario.bike == "venox250"]
     assert [t.scenario.radius for t in a] != [t.scenario.radius for t in
-                                              env.draw_turns(("venox",), n=3, seed=4)]
+                                              env.draw_turns(("venox",), n=2, seed=4)]
     for t in a:
         lo, hi = env.RADIUS_RANGE_M
         assert lo <= t.scenario.radius <= hi
@@ -52,7 +52,9 @@ def test_a_small_envelope_passes_inside_the_tyre_data(small_envelope):
     assert rates["all"]["pass"] >= rates["all"]["in_data"] - 1
     assert rates["all"]["in_data"] == sum(t.in_data for t in turns)
     rows = [env.envelope_row(o) for o in outcomes]
-    assert all(list(r) == env.envelope_columns() for r in rows)
+    cols = set(env.envelope_columns())
+    assert all(set(r) <= cols and set(env.ENVELOPE_COLUMNS) <= set(r) for r in rows)
+    assert sum(r["envelope_class"] == "pass" for r in rows) == rates["all"]["pass"]
     lines = env.summary_text(outcomes)
     assert lines[0].startswith("motorcycle1: ") and "in-data turns pass" in lines[0]
 

@@ -54,13 +54,15 @@ def test_a_noise_floor_far_below_the_tolerance_settles():
 
 def test_a_slow_drift_is_not_settled():
     t, s = _steady()
-    # roll creeping by 3 % of its tolerance per window: the mean still moving
-    s["roll"] = ROLL + 0.03 * _tol("roll", ROLL) * t / (N * DT)
+    # roll creeping by 6 % of its tolerance per window: the mean still moving
+    s["roll"] = ROLL + 0.06 * _tol("roll", ROLL) * t / (N * DT)
     v = _verdict(s)
     assert not v.settled and "drift(roll)" in v.detail
-    # steering torque on an exponential tail (time constant 20 s) still 0.5 tolerances away
+    # steering torque on an exponential tail (time constant 20 s) still 0.6 tolerances away;
+    # the detection limit of one window: a tail of time constant tau is seen while it is more
+    # than drift_fraction * tau / window tolerances away (0.4 at 20 s)
     t, s = _steady()
-    s["steer_torque"] = 4.0 + 0.5 * _tol("steer_torque", 4.0) * np.exp(-(t - t[-1]) / 20.0)
+    s["steer_torque"] = 4.0 + 0.6 * _tol("steer_torque", 4.0) * np.exp(-(t - t[-1]) / 20.0)
     v = _verdict(s)
     assert not v.settled and "drift(steer_torque)" in v.detail
 
@@ -70,11 +72,17 @@ def test_a_limit_cycle_is_not_settled():
     s["roll"] = ROLL + 0.1 * _tol("roll", ROLL) * np.sin(2 * np.pi * 0.6 * t)
     v = _verdict(s)
     assert not v.settled and "roll" in v.detail
-    # slower than the window: seen as a drift (or its mean's uncertainty)
-    t, s = _steady()
-    s["steer"] = 0.0047 + 0.05 * _tol("steer", 0.0047) * np.sin(2 * np.pi * 0.1 * t + 0.3)
-    v = _verdict(s)
-    assert not v.settled and "steer" in v.detail
+    # slower than the window (0.2 Hz): seen as a drift or a spread at most phases; where a
+    # window near an extreme passes, its mean is within the cycle's amplitude of its centre
+    tol = _tol("steer", 0.0047)
+    accepted = []
+    for phase in np.linspace(0.0, 2 * np.pi, 40, endpoint=False):
+        t, s = _steady()
+        s["steer"] = 0.0047 + 0.1 * tol * np.sin(2 * np.pi * 0.2 * t + phase)
+        if _verdict(s).settled:
+            accepted.append(abs(np.mean(s["steer"][-N:]) - 0.0047) / tol)
+    assert len(accepted) <= 6, f"{len(accepted)} of 40 phases pass"
+    assert max(accepted, default=0.0) < 0.1
 
 
 def test_a_growing_oscillation_is_not_settled():

@@ -1038,18 +1038,25 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     # From upright the rider first leans in with the path loop off, then takes the circle through
     # the rear contact tangent to its path as the fixed target (see CAPTURE_ROLL_TOLERANCE).
     # From the simple guess too (LEARN_LEAN) the rider first learns the roll that holds the
-    # curvature V/R from the lateral acceleration felt (speed × yaw rate), with the path loop
-    # off, and only then takes the circle tangent to the path as the target: the offset of the
-    # knife-edge roll is learnt in a few seconds instead of by the slow path integral.
-    # (on a horizontal plane only: a banked road is a cone about the turn's axis, so the circle
-    # cannot be moved)
-    learn = (LEARN_LEAN and gains.k_learn > 0.0 and config.init in ("guess", "upright")
-             and config.resume is None and _is_flat(surface))
-    capturing = (config.init == "upright" or learn) and config.resume is None
+    # curvature 1/R from the path's own curvature (the course of the rear contact), with the
+    # path loop off, and only then takes the circle tangent to the path as the target: the
+    # offset of the knife-edge roll is learnt in a few seconds instead of by the slow path
+    # integral (on a horizontal plane only: a banked road is a cone about the turn's axis, so
+    # the circle cannot be moved).
+    # A resumed run continues the lean-in where the earlier one left it (``final_state``'s
+    # "capture"), with the capture conditions on the earlier run's clock (t + t_offset).
+    held = config.resume.final_state.get("capture") if config.resume is not None else None
+    init = held["init"] if held else config.init
+    learn = (held["learn"] if held else
+             (LEARN_LEAN and gains.k_learn > 0.0 and config.init in ("guess", "upright")
+              and config.resume is None and _is_flat(surface)))
+    capturing = (held["capturing"] if held else
+                 (config.init == "upright" or learn) and config.resume is None)
     capture_time = None if capturing else 0.0
     capture_roll = gains.roll_ff - CAPTURE_ROLL_TOLERANCE
-    learnt_since = 0.0
-    if learn:
+    learnt_since = held["learnt_since"] if held else 0.0
+    t_offset = held["elapsed"] if held else 0.0
+    if learn and held is None:
         ctrl.start_learning()
     update = ctrl.update
     snapshot = ctrl.state
@@ -1095,10 +1102,11 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
                     # learnt: the curvature right (low-passed) for CAPTURE_HOLD on end, and
                     # then the roll target at its goal and the roll still (or out of time)
                     if abs(ctrl.curvature_error) >= CAPTURE_CURVATURE:
-                        learnt_since = t
-                    done = ((t >= CAPTURE_MIN_TIME and t - learnt_since >= CAPTURE_HOLD
+                        learnt_since = t + t_offset
+                    tc = t + t_offset
+                    done = ((tc >= CAPTURE_MIN_TIME and tc - learnt_since >= CAPTURE_HOLD
                              and ctrl.lean_settled and abs(roll_rate_left) < CAPTURE_ROLL_RATE)
-                            or t >= CAPTURE_MAX_TIME)
+                            or tc >= CAPTURE_MAX_TIME)
                 else:
                     # the lean-in is over when the roll is near the feed-forward, or when the
                     # roll target has reached it and the roll has stopped moving
@@ -1119,7 +1127,7 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
                     # no target circle yet: the rider's path loop is off (it sees no error);
                     # from upright the radius recorded is the path's own, V over the yaw rate
                     r_ctrl, radial_ctrl = radius, 0.0
-                    if config.init == "upright":
+                    if init == "upright":
                         yaw = abs(w[2])
                         r = v / yaw if yaw > 1e-12 else math.nan
                         radial_v = 0.0
@@ -1179,6 +1187,8 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     final_state = dict(engine.capture(), bike=bike.name, turn=turn, radius=radius, speed=speed,
                        controller=ctrl_before, centre=(float(cx), float(cy), 0.0), dt=dt,
                        substeps=substeps,
+                       capture=dict(init=init, learn=bool(learn), capturing=bool(capturing),
+                                    learnt_since=learnt_since, elapsed=t + t_offset),
                        # the filters as they were before this last step's update, as the
                        # state and the controller are: a resumed run repeats that update
                        tyre_lag=(tuple(k[4].state[1] for k in (front_k, rear_k))
