@@ -59,9 +59,17 @@ def test_a_small_envelope_passes_inside_the_tyre_data(small_envelope):
     assert lines[0].startswith("motorcycle1: ") and "in-data turns pass" in lines[0]
 
 
-def test_the_envelope_map_draws_the_turns(small_envelope):
+def test_the_envelope_report_and_map(small_envelope, tmp_path):
     import matplotlib.pyplot as plt
     _, outcomes = small_envelope
+    venox = [o for o in outcomes if o.turn.scenario.bike == "venox250"]
+    paths = env.write_envelope_report(venox, tmp_path / "rep", total_wall=1.0)
+    names = {p.name for p in paths}
+    assert {"envelope.md", "summary.md", "report.html", "envelope_venox250.png"} <= names
+    text = (tmp_path / "rep" / "envelope.md").read_text()
+    assert "venox250: " in text and "in-data turns pass" in text
+    assert "Every failure" in (tmp_path / "rep" / "report.html").read_text() or all(
+        o.klass in ("pass", "outside tyre data") for o in venox)
     fig = env.map_figure("venox250", outcomes, n=30)
     try:
         ax = fig.axes[0]

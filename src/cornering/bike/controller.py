@@ -21,7 +21,9 @@ The loops, from the outside in:
    roll) and ``Ω = V/R`` (at fixed roll and speed a wider circle needs less lateral acceleration:
    a natural stiffness). The three gains place a triple pole at ``−ω``: ``k_de = 3ω/G``,
    ``k_pe = (3ω² − Ω²)/G``, ``k_ie = ω³/G``, with ``ω = max(PATH_BANDWIDTH·sqrt(s),
-   PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0``; ``s = min(1, Fr/K1_FROUDE)`` is the
+   PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0`` (0.6: ``3·0.36 > 1``; with 0.8 tight
+   turns, R ≈ 8 m at 5–7 m/s, rang with a growing 0.3 Hz oscillation once the circle was
+   taken, measured); ``s = min(1, Fr/K1_FROUDE)`` is the
    low-speed factor (``Fr = V²/(g p)``): below ``Fr = 3`` the roll loop is slower, and a path loop
    at 0.5 rad/s then drove a 0.2–0.4 Hz oscillation of roll target, roll and radius at
    R = 15 m, V = 3.5 m/s on every seed bike (growing to ±10° of roll on Motorcycle 1, capsizing
@@ -94,8 +96,10 @@ The loops, from the outside in:
 
 Integrators are clamped (anti-windup) at the documented limits.
 
-Measured (seed models, as-built inertia with the principal-axis correction, dt = 0.5 ms, from
-init "guess"): every scenario of ``scenarios/*.yaml`` (37: five bikes at R = 15–120 m,
+Settling times with the lean-in phase are in the README ("Settling, and the whole envelope").
+Measured before it (seed models, as-built inertia with the principal-axis correction,
+dt = 0.5 ms, from init "guess"): every scenario of ``scenarios/*.yaml`` (37: five bikes at
+R = 15–120 m,
 V = 3.5–30 m/s, 5–42° of lean, both directions; rider postures, 8–10° banks, a rear hub motor)
 settles in 13–32 s and its dt/2 continuation (``SimConfig.resume``) within 4.1–4.6 s. The
 slowest are the R = 15 m, V = 3.5 m/s turns (25–32 s: the slowed path loop). Before this
@@ -361,8 +365,11 @@ class RiderController:
             setattr(self, k, float(state.get(k, 0.0)))
 
     def start_learning(self) -> None:
-        """Enter the lean-in phase: the path loop is given no error by the caller, and the roll
-        correction is learnt from the lateral acceleration until :meth:`stop_learning`."""
+        """Enter the lean-in phase until :meth:`stop_learning`.
+
+        The caller gives the path loop no error; the roll correction is learnt from the path's
+        curvature.
+        """
         self.learning = 1.0
 
     def stop_learning(self) -> None:

@@ -340,8 +340,11 @@ ENVELOPE_COLUMNS = ("envelope_class", "envelope_detail", "drawn_roll_deg", "in_t
 
 
 def envelope_row(o: EnvelopeOutcome) -> dict:
-    """One CSV row: the validation row (:func:`cornering.harness.validate.outcome_row`) and
-    the envelope's columns."""
+    """One CSV row of an envelope turn.
+
+    The validation row (:func:`cornering.harness.validate.outcome_row`) and the envelope's
+    columns (:data:`ENVELOPE_COLUMNS`).
+    """
     from .validate import Outcome, outcome_row
     t = o.turn
     base = o.outcome if o.outcome is not None else Outcome(t.scenario, error=o.detail)
@@ -463,11 +466,23 @@ def report_sections(outcomes):
 
 
 def write_envelope_report(outcomes, outdir, total_wall: float) -> list:
-    """``summary.md``, figures and ``report.html`` of an envelope run (the simulated turns in
-    the standard sections, the envelope's summary and maps after them)."""
+    """Write ``envelope.md``, ``summary.md``, the figures and ``report.html`` of an envelope run.
+
+    The simulated turns fill the standard sections; the envelope's summary and maps follow.
+    Returns the paths written.
+    """
+    from pathlib import Path
+
+    from ..common.report import atomic_write_text
     from .validate import write_report
     simulated = [o.outcome for o in outcomes if o.outcome is not None]
-    return write_report(simulated, outdir, total_wall, sections=report_sections(outcomes))
+    paths = write_report(simulated, outdir, total_wall, sections=report_sections(outcomes))
+    text = ["# The envelope: random turns", ""] + [
+        ("- " if not line.startswith("  ") else "  - ") + line.strip()
+        for line in summary_text(outcomes)]
+    paths.insert(0, Path(outdir) / "envelope.md")
+    atomic_write_text(paths[0], "\n".join(text) + "\n")
+    return paths
 
 
 __all__ = ["draw_turns", "run_envelope", "envelope_outcome", "classify", "oscillation_evidence",
