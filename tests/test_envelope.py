@@ -119,3 +119,18 @@ def test_growth_evidence_of_a_history():
     steady = dict(grow, roll=0.5 + 1e-3 * np.sin(2 * np.pi * 2.0 * t))
     assert env.oscillation_evidence(steady)["growth"] == pytest.approx(1.0, rel=0.1)
     assert env.oscillation_evidence({"t": t[:100], "roll": t[:100], "steer": t[:100]}) == {}
+
+
+def test_a_scenario_outside_the_tyre_data_is_refused_not_run():
+    from cornering.harness.scenario import load_scenarios
+    from cornering.harness.validate import run_scenario
+    import tempfile
+    from pathlib import Path
+    with tempfile.TemporaryDirectory() as d:
+        f = Path(d) / "outside.yaml"
+        f.write_text("schema: cornering-scenarios/1\nscenarios:\n"
+                     "  - {name: gtr-outside, bike: yamaha, radius_m: 57.048, roll_deg: 44.9}\n")
+        (sc,) = load_scenarios(f)
+    out = run_scenario(sc)
+    assert out.run is None and not out.passed
+    assert out.error.startswith("outside tyre data: rear slip") and "lambda_max" in out.error

@@ -587,6 +587,9 @@ def format_comparison(bike, run, analytic: SteadyResult, comparison) -> str:
     n_fail = sum(not c.passed for c in comparison)
     L.append("")
     L.append(f"  {len(comparison) - n_fail}/{len(comparison)} quantities within tolerance")
+    for w in analytic.warnings:
+        if "outside the tyre data" in w:
+            L.append(f"  verdict outside tyre data: {w}; the tyre law is extrapolated there")
     return "\n".join(L)
 
 

@@ -132,6 +132,11 @@ def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Ou
         if not analytic.ok:
             out.error = f"solver: {analytic.message()}"
             return out
+        outside = outside_tyre_data(bike, analytic)
+        if outside:
+            # the tyre law is extrapolated there: refused up front, never run to a capsize
+            out.error = f"outside tyre data: {outside} (refused, not simulated)"
+            return out
         extra = dict(bank_deg=math.degrees(sc.bank),
                      separate_rider=bike.rider is not None and not sc.posture.neutral)
         run = api.simulate(bike, sc.radius, analytic.speed, turn=sc.turn, dt=sc.dt,
@@ -152,6 +157,17 @@ def run_scenario(sc: Scenario, extrapolate_dt: bool = True, progress=None) -> Ou
     finally:
         out.wall_time = time.perf_counter() - t0
     return out
+
+
+def outside_tyre_data(bike, analytic) -> str:
+    """Which slip of a solver's turn is beyond its tyre's λ_max, as a sentence ('' if none)."""
+    parts = []
+    for side, slip, tyre in (("front", analytic.slip_front, bike.front_wheel.tyre),
+                             ("rear", analytic.slip_rear, bike.rear_wheel.tyre)):
+        if abs(slip) > tyre.slip_max_rad:
+            parts.append(f"{side} slip {math.degrees(abs(slip)):.2f} deg beyond lambda_max "
+                         f"{math.degrees(tyre.slip_max_rad):.2f} deg")
+    return "; ".join(parts)
 
 
 def _slim(run):
