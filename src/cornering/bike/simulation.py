@@ -1066,6 +1066,7 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
 
     reason, detail, settle_time = "time limit", "", None
     last_verdict = "not yet checked"
+    last_window = None
     rec = 0
     steer_torque = drive_torque = 0.0
     t = 0.0
@@ -1157,8 +1158,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
                 if (t >= settle_min_time and rec >= window_n and rec % check_every == 0
                         and capture_time is not None
                         and t - capture_time >= config.settle_window):
-                    verdict = check_settled(hist, rec - window_n, rec, radius, speed, thresholds)
-                    last_verdict = verdict.detail
+                    verdict = check_settled(hist, rec - window_n, rec, radius, speed, thresholds,
+                                            full=False)
+                    last_window = rec
                     if verdict.settled:
                         reason, detail, settle_time = "settled", verdict.detail, t
                         break
@@ -1171,6 +1173,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     except (ValueError, ZeroDivisionError, OverflowError) as exc:
         reason, detail = "diverged", f"the tyre or contact maths failed at t = {t:.3f} s ({exc})"
     if reason == "time limit":
+        if last_window is not None:     # every reason of the last window checked
+            last_verdict = check_settled(hist, last_window - window_n, last_window, radius,
+                                         speed, thresholds).detail
         detail = f"not settled after {config.duration:g} s: {last_verdict}"
         if capture_time is None:
             detail = (f"not settled after {config.duration:g} s: the rider never finished "

@@ -193,7 +193,7 @@ def window_statistics(series: dict, start: int, stop: int, keys=None) -> dict:
 
 
 def check_settled(series: dict, start: int, stop: int, radius: float, speed: float,
-                  th: SettleThresholds) -> Verdict:
+                  th: SettleThresholds, full: bool = True) -> Verdict:
     """Say whether the trailing window ``[start, stop)`` is settled on the circle asked for.
 
     Parameters
@@ -208,12 +208,22 @@ def check_settled(series: dict, start: int, stop: int, radius: float, speed: flo
         Target radius [m] and speed [m/s] of the rear contact point.
     th : SettleThresholds
         Thresholds.
+    full : bool
+        Give every reason (True), or return at the first failed path check (the mean radius
+        and speed errors, cheap: the step loop's check while a run is far from settled). The
+        verdict is the same either way.
     """
+    r_lim = th.radius_error_abs + th.radius_error_rel * radius
+    v_lim = th.speed_error_abs + th.speed_error_rel * speed
+    if not full:
+        for k, lim, target in (("radius", r_lim, radius), ("speed", v_lim, speed)):
+            w = series[k][start:stop]
+            err = float(w.sum()) / len(w) - target
+            if not abs(err) <= lim:
+                return Verdict(False, f"{k} error {err:+.3g} (limit {lim:.3g})")
     keys = WATCHED + (("yaw_rate",) if "yaw_rate" in series else ())
     st = window_statistics(series, start, stop, keys)
     worst = []
-    r_lim = th.radius_error_abs + th.radius_error_rel * radius
-    v_lim = th.speed_error_abs + th.speed_error_rel * speed
     for k, lim, target, unit in (("radius", r_lim, radius, "m"), ("speed", v_lim, speed, "m/s")):
         s = st[k]
         if not abs(s["mean"] - target) <= lim:
