@@ -852,6 +852,10 @@ def cmd_validate_envelope(args) -> int:
     if args.files or args.only or args.resume:
         raise CliError("--envelope draws its own turns: give no scenario files, --only or "
                        "--resume with it")
+    posture, motors, bank = _variants(args)
+    if not posture.neutral or motors or bank or args.tyre or args.rolling_resistance:
+        raise CliError("--envelope runs the bikes as modelled, on a flat road: the rider, "
+                       "bank, hub-motor, tyre and rolling-resistance options do not apply")
     bikes = env.SEED_BIKES
     if args.bike:
         try:
