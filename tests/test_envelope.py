@@ -134,3 +134,14 @@ def test_a_scenario_outside_the_tyre_data_is_refused_not_run():
     out = run_scenario(sc)
     assert out.run is None and not out.passed
     assert out.error.startswith("outside tyre data: rear slip") and "lambda_max" in out.error
+
+
+def test_cli_envelope_refuses_what_it_would_not_apply():
+    import subprocess
+    import sys
+    from pathlib import Path
+    exe = Path(sys.executable).with_name("cornering")
+    for argv, text in ((["--bank", "5"], "do not apply"),):
+        p = subprocess.run([str(exe), "validate", "--envelope", "2", *argv], capture_output=True,
+                           text=True, cwd=Path(__file__).parents[1])
+        assert p.returncode == 2 and text in p.stderr and "Traceback" not in p.stderr
