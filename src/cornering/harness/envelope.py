@@ -329,6 +329,8 @@ def pass_rates(outcomes) -> dict:
             d[o.klass] += 1
             d["turns"] += 1
             d["in_data"] += o.turn.in_data
+    if "all" in out:
+        out["all"] = out.pop("all")             # the bikes first, the total last
     for d in out.values():
         d["pass_rate"] = d["pass"] / d["in_data"] if d["in_data"] else math.nan
     return out
