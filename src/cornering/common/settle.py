@@ -143,7 +143,8 @@ def window_stats(series: dict, start: int, stop: int) -> tuple[dict, dict]:
     return means, stds
 
 
-def window_statistics(series: dict, start: int, stop: int, keys=None) -> dict:
+def window_statistics(series: dict, start: int, stop: int, keys=None,
+                      before: bool = True) -> dict:
     """Trend statistics of each key over the window ``[start, stop)`` (samples evenly spaced).
 
     Returns
@@ -153,7 +154,8 @@ def window_statistics(series: dict, start: int, stop: int, keys=None) -> dict:
         (slope per sample × samples); ``spread``, the standard deviation about that line;
         ``uncertainty``, the standard error of the mean from :data:`BATCHES` batch means of the
         detrended samples (at least ``spread / sqrt(n)``); ``rms_before``, the detrended RMS of
-        the window just before (NaN when the history is shorter). SI units of the key.
+        the window just before (NaN when the history is shorter, or when ``before`` is False).
+        SI units of the key.
     """
     keys = list(series) if keys is None else [k for k in keys if k in series]
     n = stop - start
@@ -176,7 +178,7 @@ def window_statistics(series: dict, start: int, stop: int, keys=None) -> dict:
         bm = res[:, n - m * b:].reshape(len(keys), b, m).mean(axis=2)
         se = np.maximum(np.sqrt((bm * bm).sum(axis=1) / (b * max(b - 1, 1))),
                         spread / math.sqrt(n))
-        if start >= n:
+        if before and start >= n:
             y = np.empty((len(keys), n))
             for i, k in enumerate(keys):
                 y[i] = series[k][start - n:start]
@@ -222,7 +224,8 @@ def check_settled(series: dict, start: int, stop: int, radius: float, speed: flo
             if not abs(err) <= lim:
                 return Verdict(False, f"{k} error {err:+.3g} (limit {lim:.3g})")
     keys = WATCHED + (("yaw_rate",) if "yaw_rate" in series else ())
-    st = window_statistics(series, start, stop, keys)
+    # the window before is read only when it can change the verdict (the step loop's check)
+    st = window_statistics(series, start, stop, keys, before=full)
     worst = []
     for k, lim, target, unit in (("radius", r_lim, radius, "m"), ("speed", v_lim, speed, "m/s")):
         s = st[k]
@@ -232,12 +235,16 @@ def check_settled(series: dict, start: int, stop: int, radius: float, speed: flo
             if not abs(s[what]) <= th.path_fraction * lim:
                 worst.append(f"{what}({k}) = {s[what]:+.3g} {unit} (limit "
                              f"{th.path_fraction * lim:.3g})")
+    if worst and not full:
+        return Verdict(False, worst[0])
     if "yaw_rate" in st and st["speed"]["mean"] > 0:
         consistency = st["yaw_rate"]["mean"] * st["radius"]["mean"] / st["speed"]["mean"] - 1.0
         if not abs(consistency) <= th.yaw_consistency_rel:
             worst.append(f"yaw rate x radius / speed - 1 = {consistency:+.3g} (limit "
                          f"{th.yaw_consistency_rel:.3g}): the heading is still turning")
     for k in SCALED:
+        if worst and not full:
+            return Verdict(False, worst[0])
         if k not in st:
             continue
         s = st[k]
@@ -252,6 +259,8 @@ def check_settled(series: dict, start: int, stop: int, radius: float, speed: flo
                 and s["spread"] > th.growth_ratio * before):
             worst.append(f"oscillation of {k} growing: RMS {s['spread'] / before:.2f} times "
                          f"the previous window's (limit {th.growth_ratio:g})")
+    if not worst and not full:
+        return check_settled(series, start, stop, radius, speed, th, full=True)
     if worst:
         return Verdict(False, "; ".join(worst))
     return Verdict(True, "the window is steady on the target circle: path, drift, uncertainty "
