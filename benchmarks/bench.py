@@ -274,13 +274,15 @@ def _long_run(sc, duration, before=False):
     """One cross-validation scenario's settling run, never declared settled, for ``duration``.
 
     ``before``: the rider as before issue 20 (no lean-in phase from the guess, the path loop's
-    bandwidth floor 0.8 of the yaw rate), set in this (worker) process for this run.
+    bandwidth floor 0.8 of the yaw rate, no roll-rate band), set in this (worker) process for
+    this run.
     """
     import cornering.api as api
     import cornering.bike.controller as controller
     import cornering.bike.simulation as simulation
     simulation.LEARN_LEAN = not before
     controller.PATH_BANDWIDTH_PER_YAW_RATE = 0.8 if before else 0.6
+    controller.K2_BAND_FROUDE = 0.0 if before else 4.5
     from cornering.bike.params import physical
     from cornering.bike.simulation import TYRE_STIFFNESS
     from cornering.common.compare import solver_state
@@ -294,6 +296,7 @@ def _long_run(sc, duration, before=False):
                        separate_rider=bike.rider is not None and not sc.posture.neutral,
                        thresholds=SettleThresholds(yaw_consistency_rel=-1.0))   # never settles
     simulation.LEARN_LEAN, controller.PATH_BANDWIDTH_PER_YAW_RATE = True, 0.6
+    controller.K2_BAND_FROUDE = 4.5
     return sc.name, sol.radius, sol.speed, solver_state(sol), run.history, before
 
 
