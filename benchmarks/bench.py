@@ -10,6 +10,8 @@ Usage::
     python benchmarks/bench.py --crossval # one cross-validation scenario, with the held-point
                                           # error-budget comparison and with the old one
     python benchmarks/bench.py --cli      # only the command line's start-up
+    python benchmarks/bench.py --settle   # the settle test over the cross-validation set
+    python benchmarks/bench.py --envelope 200   # pass rates of 200 random turns per bike
 
 Machines here are noisy: every figure is the median of several repeats, and the headline numbers
 are ratios against a baseline timed in the same process.
@@ -415,6 +417,120 @@ def bench_stability(quick: bool = False):
           f"({t_mod * 1e3:.0f} ms)")
 
 
+def _fixed_threshold_settled(h, lo, hi, radius, speed):
+    """Today's path before issue 20: fixed absolute standard deviations (roll 0.004°, steer
+    0.002°, steering torque 0.03 N·m, speed 1e-3 m/s, radius 5 mm), the same radius and speed
+    errors, yaw consistency 5e-4."""
+    lim = dict(roll=math.radians(0.004), steer=math.radians(0.002), steer_torque=0.03,
+               speed=1.0e-3, radius=5.0e-3)
+    for k, v in lim.items():
+        if not np.std(h[k][lo:hi]) <= v:
+            return False
+    r, v = np.mean(h["radius"][lo:hi]), np.mean(h["speed"][lo:hi])
+    w = np.mean(h["yaw_rate"][lo:hi])
+    return (abs(r - radius) <= 0.01 + 2e-4 * radius and abs(v - speed) <= 1e-3 + 1e-4 * speed
+            and abs(w * r / v - 1.0) <= 5e-4)
+
+
+def _long_run(sc, duration, before=False):
+    """One cross-validation scenario's settling run, never declared settled, for ``duration``.
+
+    ``before``: the rider as before issue 20 (no lean-in phase from the guess, the path loop's
+    bandwidth floor 0.8 of the yaw rate, no roll-rate band), set in this (worker) process for
+    this run.
+    """
+    import cornering.api as api
+    import cornering.bike.controller as controller
+    import cornering.bike.simulation as simulation
+    simulation.LEARN_LEAN = not before
+    controller.PATH_BANDWIDTH_PER_YAW_RATE = 0.8 if before else 0.6
+    controller.K2_BAND_FROUDE = 0.0 if before else 4.5
+    from cornering.bike.params import physical
+    from cornering.bike.simulation import TYRE_STIFFNESS
+    from cornering.common.compare import solver_state
+    from cornering.common.settle import SettleThresholds
+    bike = physical(api.prepare(sc.bike, sc.turn, sc.posture, list(sc.hub_motors), sc.tyre,
+                                sc.rolling_resistance))
+    sol = api.solve(bike, sc.radius, speed=sc.speed, roll=sc.roll, turn=sc.turn,
+                    bank_deg=math.degrees(sc.bank), tyre_stiffness=TYRE_STIFFNESS)
+    run = api.simulate(bike, sc.radius, sol.speed, turn=sc.turn, dt=sc.dt, duration=duration,
+                       init=sc.init, bank_deg=math.degrees(sc.bank),
+                       separate_rider=bike.rider is not None and not sc.posture.neutral,
+                       thresholds=SettleThresholds(yaw_consistency_rel=-1.0))   # never settles
+    simulation.LEARN_LEAN, controller.PATH_BANDWIDTH_PER_YAW_RATE = True, 0.6
+    controller.K2_BAND_FROUDE = 4.5
+    return sc.name, sol.radius, sol.speed, solver_state(sol), run.history, before
+
+
+def bench_settle(jobs: int = 2, duration: float = 60.0):
+    """Settling over the cross-validation set, before and after, in the same run.
+
+    Each scenario's settling run is simulated for ``duration`` without stopping, once with the
+    rider as it was (today's path: no lean-in phase) and once as it is; both settle tests (the
+    fixed thresholds it had, the statistical one now) are then replayed over each history every
+    0.1 s, as the step loop checks: the simulated time each declares settled, and how far the
+    window it settles on is from the same run's last window (its steady state), the worst
+    compared quantity as a fraction of its tolerance.
+    """
+    from cornering.common.compare import TOLERANCES
+    from cornering.common.settle import SettleThresholds, check_settled
+    from cornering.common.sweep import run as sweep_run
+    from cornering.harness.scenario import load_scenario_files, scenario_files
+    scs = [s for s in load_scenario_files(scenario_files()) if not s.error]
+    import functools
+    t0 = time.perf_counter()
+    items = [(sc, before) for before in (True, False) for sc in scs]
+    runs = sweep_run(functools.partial(_long_run_item, duration=duration), items, jobs=jobs)
+    print(f"settle test: {len(scs)} cross-validation scenarios, each settling run simulated "
+          f"{duration:g} s with the rider before and after issue 20 ({time.perf_counter() - t0:.0f}"
+          f" s wall, {jobs} jobs); both settle tests replayed on the same histories")
+    th = SettleThresholds()
+    n = 200
+    results = {}
+    for name, radius, speed, sol, h, before in runs:
+        last = {q: np.mean(h[q][-n:]) for q in TOLERANCES}
+        rider = "rider before" if before else "rider now"
+        for label, test in (("fixed thresholds",
+                             lambda lo, hi: _fixed_threshold_settled(h, lo, hi, radius, speed)),
+                            ("statistical test",
+                             lambda lo, hi: check_settled(h, lo, hi, radius, speed, th).settled)):
+            at = next((hi for hi in range(2 * n, len(h["t"]) + 1, 10) if test(hi - n, hi)), None)
+            res = results.setdefault(f"{rider}, {label}", [])
+            if at is None:
+                res.append((math.inf, math.nan))
+                continue
+            dev = max(abs(np.mean(h[q][at - n:at]) - last[q]) / TOLERANCES[q].limit(sol[q])
+                      for q in TOLERANCES)
+            res.append((h["t"][at - 1], dev))
+    base = statistics.median(t for t, _ in results["rider before, fixed thresholds"])
+    for label, res in results.items():
+        ts = [t for t, _ in res]
+        devs = [d for _, d in res if math.isfinite(d)]
+        med = statistics.median(ts)
+        print(f"  {label:34s}: median settle {med:5.2f} s simulated ({med / base:.2f}x today's "
+              f"path), slowest {max(ts):.2f} s, {sum(math.isinf(t) for t in ts)} never; the "
+              f"window settled on is off the run's steady state by at most {max(devs):.3f} of a "
+              f"tolerance (median {statistics.median(devs):.3f})")
+
+
+def _long_run_item(item, duration):
+    sc, before = item
+    return _long_run(sc, duration, before)
+
+
+def bench_envelope(n: int, seed: int = 0, jobs: int = 2):
+    """Pass rates of ``n`` random solver-held turns per seed motorcycle
+    (:mod:`cornering.harness.envelope`), every failure with its class."""
+    from cornering.harness import envelope as env
+    t0 = time.perf_counter()
+    turns = env.draw_turns(env.SEED_BIKES, n, seed)
+    outcomes = env.run_envelope(turns, jobs=jobs)
+    print(f"envelope: {n} random turns per seed motorcycle, seed {seed} "
+          f"({time.perf_counter() - t0:.0f} s wall, {jobs} jobs)")
+    for line in env.summary_text(outcomes):
+        print("  " + line)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--sim", action="store_true", help="also benchmark the simulation")
@@ -426,6 +542,11 @@ def main():
     ap.add_argument("--crossval", action="store_true",
                     help="only the cost of one cross-validation scenario, before and after "
                     "the held-point error-budget comparison")
+    ap.add_argument("--settle", action="store_true",
+                    help="the settle test over the cross-validation set, before and after")
+    ap.add_argument("--envelope", type=int, default=0, metavar="N",
+                    help="pass rates of N random turns per seed motorcycle")
+    ap.add_argument("--jobs", type=int, default=2, help="processes of --settle and --envelope")
     a = ap.parse_args()
     np.seterr(all="ignore")
     if a.crossval:
@@ -445,6 +566,10 @@ def main():
     bench_modes(a.quick)
     if a.sim:
         bench_sim(a.quick)
+    if a.settle:
+        bench_settle(a.jobs)
+    if a.envelope:
+        bench_envelope(a.envelope, jobs=a.jobs)
 
 
 if __name__ == "__main__":

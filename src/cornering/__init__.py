@@ -23,7 +23,7 @@ _LAZY = {
                            "load_bike", "simulate", "solve", "validate", "write_maps",
                            "describe_car", "kinematics", "load_car", "write_kinematics",
                            "stability", "root_locus", "stability_map", "solve_hands_free",
-                           "fault_self_test")},
+                           "fault_self_test", "envelope")},
     "Bike": ".bike.params", "known_bikes": ".bike.params",
     "ModelError": ".common.schema", "SteadyResult": ".bike.steady",
 }
@@ -31,7 +31,7 @@ __all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "validate"
            "describe_bike", "format_steady", "format_comparison", "known_bikes", "Bike",
            "ModelError", "SteadyResult", "load_car", "describe_car", "kinematics",
            "write_kinematics", "stability", "root_locus", "stability_map", "solve_hands_free",
-           "fault_self_test", "__version__"]
+           "fault_self_test", "envelope", "__version__"]
 
 
 def __getattr__(name):

@@ -21,7 +21,9 @@ The loops, from the outside in:
    roll) and ``Ω = V/R`` (at fixed roll and speed a wider circle needs less lateral acceleration:
    a natural stiffness). The three gains place a triple pole at ``−ω``: ``k_de = 3ω/G``,
    ``k_pe = (3ω² − Ω²)/G``, ``k_ie = ω³/G``, with ``ω = max(PATH_BANDWIDTH·sqrt(s),
-   PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0``; ``s = min(1, Fr/K1_FROUDE)`` is the
+   PATH_BANDWIDTH_PER_YAW_RATE·Ω)`` so that ``k_pe > 0`` (0.6: ``3·0.36 > 1``; with 0.8 tight
+   turns, R ≈ 8 m at 5–7 m/s, rang with a growing 0.3 Hz oscillation once the circle was
+   taken, measured); ``s = min(1, Fr/K1_FROUDE)`` is the
    low-speed factor (``Fr = V²/(g p)``): below ``Fr = 3`` the roll loop is slower, and a path loop
    at 0.5 rad/s then drove a 0.2–0.4 Hz oscillation of roll target, roll and radius at
    R = 15 m, V = 3.5 m/s on every seed bike (growing to ±10° of roll on Motorcycle 1, capsizing
@@ -46,6 +48,12 @@ The loops, from the outside in:
    scales with ``V²``. With the fixed 0.3 s the Yamaha at 15 m / 3.5 m/s kept a 0.6 Hz roll
    oscillation of ±0.8° (exponent 0.5: still ±0.8°; 0.75 and 1: settled in 30 s); at 30 m/s a
    fixed 0.6 s made every bike at R = 120 m slower or unstable (measured).
+   Between about ``Fr = 1.5`` and ``K2_BAND_FROUDE = 4.5`` ``k2`` is also at least
+   ``K2_S·sqrt(K2_BAND_FROUDE/Fr)``: there, at 5.4–8 m/s, the Yamaha and the Choinori kept a
+   0.3 Hz roll-and-radius oscillation growing on 18 of 364 random turns (their weave is
+   lightly damped, decaying at 0.3 s⁻¹ hands-free at 6 m/s); with the band, 5 of 6 of those
+   turns settled, and the cross-validation set settled as fast (a band to ``Fr = 6`` settled
+   all 6 but slowed the bicycles' scenarios; measured).
    **No roll integral** (``k3 = 0``; the findings used 0.5 s⁻¹): the path integral already
    removes every steady error (it finds the roll target that holds the radius, whatever steady
    roll-error offset ``(δ − p/R)/k1`` the steer needs), and the second integrator in cascade
@@ -67,14 +75,37 @@ The loops, from the outside in:
    ±0.1° (std(roll) 7.7e-4 rad); the floor (41 N·m/rad) settles it in 21 s. A stiffer servo
    for every bike is not the answer: at 24 rad/s the Yamaha (0.20 kg·m²) at R = 120 m,
    V = 30 m/s oscillated, at 32 rad/s it capsized in 4 s (measured).
-4. **Speed loop**: ``τ_drive = f·m·g·r_r + K_pv (V_t − V) + K_iv ∫(V_t − V)`` on the rear axle, with
+4. **Lean-in phase** (from the simple guess or upright, on a flat road; the simulation decides
+   when it ends). Before the rider takes the target circle, the path loop is given no error and
+   the roll the curve needs is learnt from the path's curvature instead::
+
+       φ_t = atan(V_t²/(g R)) + φ_l,     dφ_l/dt = k_l · V_t (V_t/R − χ̇) / g_lat
+
+   with χ the course of the rear contact (the direction of its velocity; χ̇ = v/ρ on a path of
+   radius ρ), ``g_lat = g/cos²φ0`` and ``k_l = LEARN_RATE·sqrt(s)``. What the rider knows: the
+   target speed and radius, and how the path curves; never the solver's roll. Once the
+   low-passed error (time constant ``LEARN_FILTER``) has stayed small for a while, the
+   simulation takes the circle tangent to the path, ``φ_l`` stays in the roll target as a
+   learnt feed-forward and the path loop starts from zero error, its integral left with only
+   what ``φ_l`` missed. Without this phase the path integral alone learns the knife-edge roll's
+   offset (4° on the Venox at 43°), the radius runs a metre wide and the slow path loop needs
+   18 s (median over the cross-validation set) to bring it back; with it, 9 s (measured,
+   ``benchmarks/bench.py --settle``). The phase uses the course, not the rear frame's yaw
+   rate: the yaw rate carries the weave, and fed back it kept a 1 Hz weave going on the Venox
+   at 43° (measured); the course is what the path loop's radial velocity sees too. Keeping
+   the learning on after the circle is taken (two integrators in cascade with the path
+   integral) made 4 of 51 scenarios ring, and a faster path loop (0.7–0.85 rad/s) made
+   4–26 of them not settle (measured).
+5. **Speed loop**: ``τ_drive = f·m·g·r_r + K_pv (V_t − V) + K_iv ∫(V_t − V)`` on the rear axle, with
    ``K_pv = m_eff r_r / T_speed`` and ``K_iv = K_pv / T_speed_i``; ``m_eff`` includes the wheels'
    spin inertia over their radius squared.
 
 Integrators are clamped (anti-windup) at the documented limits.
 
-Measured (seed models, as-built inertia with the principal-axis correction, dt = 0.5 ms, from
-init "guess"): every scenario of ``scenarios/*.yaml`` (37: five bikes at R = 15–120 m,
+Settling times with the lean-in phase are in the README ("Settling, and the whole envelope").
+Measured before it (seed models, as-built inertia with the principal-axis correction,
+dt = 0.5 ms, from init "guess"): every scenario of ``scenarios/*.yaml`` (37: five bikes at
+R = 15–120 m,
 V = 3.5–30 m/s, 5–42° of lean, both directions; rider postures, 8–10° banks, a rear hub motor)
 settles in 13–32 s and its dt/2 continuation (``SimConfig.resume``) within 4.1–4.6 s. The
 slowest are the R = 15 m, V = 3.5 m/s turns (25–32 s: the slowed path loop). Before this
@@ -102,6 +133,9 @@ K1_FROUDE = 3.0
 K2_S = 0.3
 #: Exponent of that growth: k2 = K2_S (K1_FROUDE / Fr)^K2_LOW_EXPONENT below Fr = K1_FROUDE.
 K2_LOW_EXPONENT = 1.0
+#: Froude number below which k2 is at least K2_S·sqrt(K2_BAND_FROUDE/Fr) (see the module
+#: docstring; 0: off).
+K2_BAND_FROUDE = 4.5
 #: Roll-error integral gain [1/s]: 0, no roll integral (the path integral alone removes the
 #: steady errors; see the module docstring for what the findings' 0.5 s⁻¹ did).
 K3_PER_S = 0.0
@@ -115,7 +149,17 @@ SERVO_INERTIA_FLOOR = 0.16
 PATH_RATE_FILTER = 0.0
 #: Path loop bandwidth: triple pole at −ω [rad/s], and its floor as a multiple of the yaw rate V/R.
 PATH_BANDWIDTH = 0.5
-PATH_BANDWIDTH_PER_YAW_RATE = 0.8
+PATH_BANDWIDTH_PER_YAW_RATE = 0.6
+#: Lean-in phase (before the target circle is taken): rate [1/s] at which the roll correction
+#: integrates the lateral-acceleration error, V_t²(1/R − ω/v), over ``g_lat``; ω the rear
+#: frame's yaw rate and v the speed, what the rider feels (see the module docstring).
+LEARN_RATE = 1.0
+#: Integrate the low-passed error (True) or the raw one.
+LEARN_LOWPASSED = False
+#: Time constant [s] of the low-pass on the curvature error that decides the capture.
+LEARN_FILTER = 0.5
+#: Largest roll correction the lean-in phase may learn [rad].
+LEARN_LIMIT = math.radians(12.0)
 #: Largest rate of change of the roll target [rad/s].
 ROLL_TARGET_RATE = math.radians(15.0)
 #: Largest roll-target correction of the path loop [rad].
@@ -161,6 +205,12 @@ class ControllerGains:
         Speed loop [N·m/(m/s)], [N·m/m].
     drive_integral_limit : float
         Clamp of ``k_iv·∫(V_t − V)`` [N·m].
+    k_learn : float
+        Lean-in phase: rate [1/s] of the roll correction learnt from the lateral acceleration.
+    g_lat : float
+        Lateral acceleration per radian of roll, ``g/cos²φ0`` [m/s² per rad].
+    learn_limit : float
+        Clamp of the learnt roll correction [rad].
     """
 
     roll_ff: float
@@ -182,6 +232,9 @@ class ControllerGains:
     k_pv: float
     k_iv: float
     drive_integral_limit: float
+    k_learn: float = 0.0
+    g_lat: float = 9.81
+    learn_limit: float = LEARN_LIMIT
 
 
 def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
@@ -217,7 +270,7 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
     low = min(1.0, froude / K1_FROUDE)               # 1 at and above Fr = K1_FROUDE
     w = max(PATH_BANDWIDTH * math.sqrt(low), PATH_BANDWIDTH_PER_YAW_RATE * yaw_rate)
     k1 = max(K1_MIN, K1_FROUDE / froude)
-    k2 = K2_S / low ** K2_LOW_EXPONENT
+    k2 = K2_S * max(1.0 / low ** K2_LOW_EXPONENT, math.sqrt(K2_BAND_FROUDE / froude))
     m_eff = mass + spin_inertia_sum / (rear_radius * rear_radius)
     k_pv = m_eff * rear_radius / SPEED_TIME_CONSTANT
     mgr = mass * gravity * rear_radius
@@ -233,6 +286,7 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
         steer_command_limit=STEER_COMMAND_LIMIT,
         drive_ff=rolling_resistance * mgr, k_pv=k_pv, k_iv=k_pv / SPEED_INTEGRAL_TIME,
         drive_integral_limit=SPEED_INTEGRAL_LIMIT * mgr,
+        k_learn=LEARN_RATE * math.sqrt(low), g_lat=g_lat, learn_limit=LEARN_LIMIT,
     )
 
 
@@ -250,6 +304,9 @@ class Measurement:
         Distance of the rear contact from the turn centre [m] and its rate [m/s].
     speed : float
         Horizontal speed of the rear contact point [m/s].
+    course : float or None
+        Direction of the rear contact's horizontal velocity, into the turn [rad] (None: not
+        sensed).
     """
 
     roll: float
@@ -259,6 +316,10 @@ class Measurement:
     radius: float
     radial_velocity: float
     speed: float
+    course: float | None = None
+
+
+_TWO_PI = 2.0 * math.pi
 
 
 def _clamp(x: float, limit: float) -> float:
@@ -280,7 +341,8 @@ class RiderController:
     """
 
     __slots__ = ("radius", "speed", "gains", "path_integral", "roll_integral", "speed_integral",
-                 "roll_target", "steer_command", "radial_rate")
+                 "roll_target", "steer_command", "radial_rate", "learnt_roll", "learning",
+                 "curvature_error", "roll_goal", "course")
 
     def __init__(self, radius: float, speed: float, gains: ControllerGains):
         self.radius = float(radius)
@@ -292,29 +354,52 @@ class RiderController:
         self.roll_target = math.nan  # set to the measured roll by the first update
         self.steer_command = gains.steer_ff
         self.radial_rate = 0.0       # low-passed radial velocity [m/s]
+        self.learnt_roll = 0.0       # roll correction learnt in the lean-in phase [rad]
+        self.learning = 0.0          # 1 in the lean-in phase (see :meth:`start_learning`)
+        self.curvature_error = 0.0   # low-passed lateral-acceleration error, as roll [rad]
+        self.roll_goal = math.nan    # where the roll target is heading [rad]
+        self.course = math.nan       # the last course seen in the lean-in phase [rad]
 
     #: Internal state saved by :meth:`state` and set by :meth:`restore`.
     STATE = ("path_integral", "roll_integral", "speed_integral", "roll_target", "steer_command",
-             "radial_rate")
+             "radial_rate", "learnt_roll", "learning", "curvature_error", "roll_goal", "course")
 
     def state(self) -> dict:
         """The internal state (integrators, filter, roll target, last command) as a dict."""
-        return {"path_integral": self.path_integral, "roll_integral": self.roll_integral,
-                "speed_integral": self.speed_integral, "roll_target": self.roll_target,
-                "steer_command": self.steer_command, "radial_rate": self.radial_rate}
+        return {k: getattr(self, k) for k in self.STATE}
 
     def restore(self, state: dict) -> None:
         """Continue from :meth:`state` (of this or another controller of the same turn)."""
         for k in self.STATE:
-            setattr(self, k, float(state[k]))
+            setattr(self, k, float(state.get(k, 0.0)))
+
+    def start_learning(self) -> None:
+        """Enter the lean-in phase until :meth:`stop_learning`.
+
+        The caller gives the path loop no error; the roll correction is learnt from the path's
+        curvature.
+        """
+        self.learning = 1.0
+
+    def stop_learning(self) -> None:
+        """Leave the lean-in phase: the learnt correction stays in the roll target."""
+        self.learning = 0.0
+
+    @property
+    def lean_settled(self) -> bool:
+        """The roll target has reached its goal (the ramp is over)."""
+        return self.roll_target == self.roll_goal
 
     def update(self, roll: float, roll_rate: float, steer: float, steer_rate: float,
                radius: float, radial_velocity: float, speed: float,
-               dt: float) -> tuple[float, float]:
+               dt: float, course: float | None = None) -> tuple[float, float]:
         """Advance the integrators by ``dt`` [s] and return the torques.
 
         Arguments are the fields of :class:`Measurement`, passed positionally for speed (this
-        runs every physics step).
+        runs every physics step). ``course`` [rad], the direction of the rear contact's
+        horizontal velocity, increasing into the turn, is used only in the lean-in phase
+        (:meth:`start_learning`): its change over ``dt`` is the path's curvature times the
+        distance run.
 
         Returns
         -------
@@ -332,7 +417,22 @@ class RiderController:
         if target != target:                       # first call (NaN): start at the measured roll
             target = roll
         step = g.roll_target_rate * dt
-        target += _clamp(g.roll_ff + correction - target, step)
+        if self.learning and course is not None and speed > 0.0:
+            # the path's curvature against 1/R (the course's turn over dt, against V_t/R):
+            # the lateral acceleration missing, as roll; more roll when running wide; learnt
+            # only once the lean-in ramp has reached its goal (no wind-up)
+            prev = self.course
+            self.course = course
+            turned = course - prev if prev == prev else self.speed / self.radius * dt
+            turned -= _TWO_PI * round(turned / _TWO_PI)
+            err = self.speed * (self.speed / self.radius - turned / dt) / g.g_lat
+            self.curvature_error += (err - self.curvature_error) * dt / (LEARN_FILTER + dt)
+            if target == self.roll_goal:
+                self.learnt_roll = _clamp(self.learnt_roll + g.k_learn * (
+                    self.curvature_error if LEARN_LOWPASSED else err) * dt, g.learn_limit)
+        goal = g.roll_ff + self.learnt_roll + correction
+        self.roll_goal = goal
+        target += _clamp(goal - target, step)
         self.roll_target = target
         roll_err = roll - target
         self.roll_integral = _clamp(self.roll_integral + g.k3 * roll_err * dt,
@@ -350,4 +450,4 @@ class RiderController:
     def update_measurement(self, m: Measurement, dt: float) -> tuple[float, float]:
         """:meth:`update` from a :class:`Measurement` (convenience for tests and tools)."""
         return self.update(m.roll, m.roll_rate, m.steer, m.steer_rate, m.radius,
-                           m.radial_velocity, m.speed, dt)
+                           m.radial_velocity, m.speed, dt, m.course)

@@ -121,7 +121,8 @@ from . import tyre as tyre_law
 from ..common.contact import torus_contact_scalar
 from .controller import ControllerGains, RiderController, default_gains
 from .params import Bike, sim_counterpart
-from ..common.settle import WATCHED, SettleThresholds, check_failure, check_settled, window_stats
+from ..common.settle import (WATCHED, SettleThresholds, check_failure, check_settled, window_stats,
+                             window_statistics)
 from ..common.surface import contact_on_surface
 
 from urdf_gen import ROTORS, urdf_links
@@ -166,6 +167,16 @@ PROGRESS_PERIOD = 1.0
 CAPTURE_ROLL_TOLERANCE = math.radians(1.0)
 #: ... or once the roll target has reached atan(V²/gR) and the roll rate is below this [rad/s].
 CAPTURE_ROLL_RATE = math.radians(0.5)
+#: From the simple guess, learn the lean before taking the circle (see :func:`_run`).
+LEARN_LEAN = True
+#: The lean is learnt once the low-passed lateral-acceleration error is below this, as roll
+#: [rad] (:attr:`cornering.bike.controller.RiderController.curvature_error`), not before
+#: CAPTURE_MIN_TIME [s], and the circle taken at CAPTURE_MAX_TIME [s] at the latest.
+CAPTURE_CURVATURE = math.radians(0.01)
+CAPTURE_MIN_TIME = 2.0
+CAPTURE_MAX_TIME = 20.0
+#: ... and held below it for this long [s].
+CAPTURE_HOLD = 1.0
 #: Search range of the initial pitch [rad].
 PITCH_SEARCH = 0.5
 
@@ -241,11 +252,15 @@ class SimConfig:
     tyre_stiffness, tyre_damping : float
         Radial spring [N/m] and damper [N·s/m] of each tyre.
     init : {"guess", "upright", "analytic"}
-        Initial state: roll atan(V²/gR) and steer p/R on the circle; upright and straight (the
-        rider leans in with the path loop off, then holds the circle tangent to the rear
-        contact's path at that moment, ``diagnostics["capture_time"]``); or the steady-state
-        solver's pose, given as ``initial_attitude`` (the only use of the solver; the caller
-        solves, this module never imports a solver).
+        Initial state: roll atan(V²/gR) and steer p/R on the circle; upright and straight; or
+        the steady-state solver's pose, given as ``initial_attitude`` (the only use of the
+        solver; the caller solves, this module never imports a solver). From the guess and
+        from upright (on a flat road) the rider first leans in with the path loop off,
+        learning the roll that holds the curvature 1/R from the path's own curvature
+        (:mod:`cornering.bike.controller`, the lean-in phase), then holds the circle tangent
+        to the rear contact's path at that moment (``diagnostics["capture_time"]``); the
+        settle test waits a whole window after it. On a banked road the guess holds its
+        first circle (the cone's axis) from the start.
     separate_rider : bool
         Rider as a link of its own (same assemblies either way).
     gui : bool
@@ -391,6 +406,12 @@ class SimResult:
         (angle, rate) by name; the controller's internal state
         (:meth:`cornering.bike.controller.RiderController.state`) before its last update; the
         target circle's centre.
+    drift : dict
+        Per :data:`STATE_KEYS`: the change over the window of the straight line fitted to its
+        samples (SI) (:func:`cornering.common.settle.window_statistics`).
+    uncertainty : dict
+        Per :data:`STATE_KEYS`: the standard error of the window mean from batch means of the
+        detrended samples (SI), at least their standard deviation over sqrt(samples).
     """
 
     bike: str
@@ -409,6 +430,8 @@ class SimResult:
     diagnostics: dict = field(default_factory=dict, repr=False)
     config: SimConfig | None = field(default=None, repr=False)
     final_state: dict | None = field(default=None, repr=False)
+    drift: dict = field(default_factory=dict)
+    uncertainty: dict = field(default_factory=dict)
 
 
 # --------------------------------------------------------------------------------------------
@@ -1121,19 +1144,38 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     cx, cy = float(centre[0]), float(centre[1])
     # From upright the rider first leans in with the path loop off, then takes the circle through
     # the rear contact tangent to its path as the fixed target (see CAPTURE_ROLL_TOLERANCE).
-    capturing = config.init == "upright" and config.resume is None
+    # From the simple guess too (LEARN_LEAN) the rider first learns the roll that holds the
+    # curvature 1/R from the path's own curvature (the course of the rear contact), with the
+    # path loop off, and only then takes the circle tangent to the path as the target: the
+    # offset of the knife-edge roll is learnt in a few seconds instead of by the slow path
+    # integral (on a horizontal plane only: a banked road is a cone about the turn's axis, so
+    # the circle cannot be moved).
+    # A resumed run continues the lean-in where the earlier one left it (``final_state``'s
+    # "capture"), with the capture conditions on the earlier run's clock (t + t_offset).
+    held = config.resume.final_state.get("capture") if config.resume is not None else None
+    init = held["init"] if held else config.init
+    learn = (held["learn"] if held else
+             (LEARN_LEAN and gains.k_learn > 0.0 and config.init in ("guess", "upright")
+              and config.resume is None and _is_flat(surface)))
+    capturing = (held["capturing"] if held else
+                 (config.init == "upright" or learn) and config.resume is None)
     capture_time = None if capturing else 0.0
     capture_roll = gains.roll_ff - CAPTURE_ROLL_TOLERANCE
+    learnt_since = held["learnt_since"] if held else 0.0
+    t_offset = held["elapsed"] if held else 0.0
+    if learn and held is None:
+        ctrl.start_learning()
     update = ctrl.update
     if config.torque_input is not None:
         update = _open_loop(config.torque_input, h)
     snapshot = ctrl.state
-    asin, sqrt, isfinite = math.asin, math.sqrt, math.isfinite
+    asin, sqrt, isfinite, atan2 = math.asin, math.sqrt, math.isfinite, math.atan2
     settle_min_time = config.settle_min_time - 1e-12
     thresholds = config.thresholds
 
     reason, detail, settle_time = "time limit", "", None
     last_verdict = "not yet checked"
+    last_window = None
     rec = 0
     steer_torque = drive_torque = 0.0
     t = 0.0
@@ -1166,12 +1208,24 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
             roll_rate_left = -(w[0] * ay - w[1] * ax) / hn
             r_ctrl, radial_ctrl = r, radial_v
             if capturing:
-                # the lean-in is over when the roll is near the feed-forward, or when the roll
-                # target has reached it and the roll has stopped moving
-                ramp_done = ctrl.roll_target == gains.roll_ff
-                if (d * roll_left >= capture_roll or
-                        (ramp_done and abs(roll_rate_left) < CAPTURE_ROLL_RATE)):
+                if learn:
+                    # learnt: the curvature right (low-passed) for CAPTURE_HOLD on end, and
+                    # then the roll target at its goal and the roll still (or out of time)
+                    if abs(ctrl.curvature_error) >= CAPTURE_CURVATURE:
+                        learnt_since = t + t_offset
+                    tc = t + t_offset
+                    done = ((tc >= CAPTURE_MIN_TIME and tc - learnt_since >= CAPTURE_HOLD
+                             and ctrl.lean_settled and abs(roll_rate_left) < CAPTURE_ROLL_RATE)
+                            or tc >= CAPTURE_MAX_TIME)
+                else:
+                    # the lean-in is over when the roll is near the feed-forward, or when the
+                    # roll target has reached it and the roll has stopped moving
+                    done = (d * roll_left >= capture_roll or
+                            (ctrl.roll_target == gains.roll_ff
+                             and abs(roll_rate_left) < CAPTURE_ROLL_RATE))
+                if done:
                     capturing, capture_time = False, t
+                    ctrl.stop_learning()
                     cx = patch[0] - d * radius * vy / v         # inward normal of the velocity
                     cy = patch[1] + d * radius * vx / v
                     centre = np.array([cx, cy, 0.0])
@@ -1180,19 +1234,20 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
                     radial_v = (px * vx + py * vy) / r
                     r_ctrl, radial_ctrl = r, radial_v
                 else:
-                    # no target circle yet: the rider's path loop is off (it sees no error),
-                    # and the radius recorded is the path's own, V over the yaw rate
+                    # no target circle yet: the rider's path loop is off (it sees no error);
+                    # from upright the radius recorded is the path's own, V over the yaw rate
                     r_ctrl, radial_ctrl = radius, 0.0
-                    yaw = abs(w[2])
-                    r = v / yaw if yaw > 1e-12 else math.nan
-                    radial_v = 0.0
+                    if init == "upright":
+                        yaw = abs(w[2])
+                        r = v / yaw if yaw > 1e-12 else math.nan
+                        radial_v = 0.0
             recording = step % stride == 0
             if recording or step == n_steps:
                 ctrl_before = snapshot()
             steer = js_s[0]
             steer_torque, drive_torque = update(
                 d * roll_left, d * roll_rate_left, d * steer, d * js_s[1], r_ctrl, radial_ctrl,
-                v, h)
+                v, h, d * atan2(vy, vx) if capturing else None)
             motor(body, motor_ids, TORQUE, forces=[d * steer_torque, drive_torque],
                   physicsClientId=cid)
 
@@ -1212,8 +1267,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
                 if (t >= settle_min_time and rec >= window_n and rec % check_every == 0
                         and capture_time is not None and config.torque_input is None
                         and t - capture_time >= config.settle_window):
-                    verdict = check_settled(hist, rec - window_n, rec, radius, speed, thresholds)
-                    last_verdict = verdict.detail
+                    verdict = check_settled(hist, rec - window_n, rec, radius, speed, thresholds,
+                                            full=False)
+                    last_window = rec
                     if verdict.settled:
                         reason, detail, settle_time = "settled", verdict.detail, t
                         break
@@ -1228,6 +1284,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     if reason == "time limit" and config.torque_input is not None:
         detail = f"open loop (torque_input): ran for {config.duration:g} s"
     elif reason == "time limit":
+        if last_window is not None:     # every reason of the last window checked
+            last_verdict = check_settled(hist, last_window - window_n, last_window, radius,
+                                         speed, thresholds).detail
         detail = f"not settled after {config.duration:g} s: {last_verdict}"
         if capture_time is None:
             detail = (f"not settled after {config.duration:g} s: the rider never finished "
@@ -1237,12 +1296,15 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
     hist = {k: v[:rec].copy() for k, v in hist.items()}
     lo = max(0, rec - window_n)
     means, stds = window_stats({k: hist[k] for k in STATE_KEYS}, lo, rec)
+    trend = window_statistics(hist, lo, rec, STATE_KEYS)
     ke1, pe1, _ = _energy(engine)
     base_pos, base_orn = engine.base_frame()
     joints = {n: c.getJointState(body, j)[0] for n, j in engine.joint.items()}
     final_state = dict(engine.capture(), bike=bike.name, turn=turn, radius=radius, speed=speed,
                        controller=ctrl_before, centre=(float(cx), float(cy), 0.0), dt=dt,
                        substeps=substeps,
+                       capture=dict(init=init, learn=bool(learn), capturing=bool(capturing),
+                                    learnt_since=learnt_since, elapsed=t + t_offset),
                        # the filters as they were before this last step's update, as the
                        # state and the controller are: a resumed run repeats that update
                        tyre_lag=_filter_states(front_k, rear_k))
@@ -1258,6 +1320,7 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
         kinetic_energy_initial=ke0, kinetic_energy_final=ke1,
         potential_energy_initial=pe0, potential_energy_final=pe1,
         gains=gains, centre=(float(cx), float(cy), 0.0), capture_time=capture_time,
+        learnt_roll=ctrl.learnt_roll,
         resumed=config.resume is not None,
         pose=dict(base_position=tuple(base_pos), base_orientation=tuple(base_orn),
                   joints=joints, separate_rider=config.separate_rider, turn=turn),
@@ -1266,7 +1329,9 @@ def _run(bike, radius, speed, turn, d, config, engine, progress, wall0, substeps
         bike=bike.name, radius=radius, speed=speed, turn=turn, settled=reason == "settled",
         reason=reason, detail=detail, settle_time=settle_time, sim_time=t, wall_time=wall,
         state={k: means[k] for k in STATE_KEYS}, stds={k: stds[k] for k in STD_KEYS},
-        history=hist, diagnostics=diagnostics, config=config, final_state=final_state)
+        history=hist, diagnostics=diagnostics, config=config, final_state=final_state,
+        drift={k: trend[k]["drift"] for k in STATE_KEYS},
+        uncertainty={k: trend[k]["uncertainty"] for k in STATE_KEYS})
 
 
 # --------------------------------------------------------------------------------------------
