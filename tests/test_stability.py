@@ -82,8 +82,13 @@ def test_the_csv_row_carries_the_modes(venox):
 
 
 def test_a_wrong_model_fails(venox):
-    """A relaxation length given to the dynamic model only, or a fork 3 % heavier: the wobble
-    moves far outside its budget, and the check says so."""
+    """A relaxation length given to the dynamic model only, or a fork 5 % heavier: the wobble
+    moves outside its budget, and the check says so.
+
+    The fork's inertia moves the wobble by about 0.0044 Hz a per cent here, against a budget of
+    0.014 Hz (its tyre-stiffness term mostly): a change below about 3.5 % is not resolved, so 3 %
+    sat on the edge (1.1 tolerances with the settle test before issue 20, 0.8 with it).
+    """
     from cornering.bike.modes import stability
     chk = venox.stability
     sc = venox.scenario
@@ -94,10 +99,10 @@ def test_a_wrong_model_fails(venox):
     assert not bad.passed
     failed = {c.name for c in bad.checks if not c.passed}
     assert {"lin_wobble_frequency_hz", "fit_wobble_frequency_hz"} <= failed
-    # a 3 % heavier fork about the steering axis: still caught on the wobble
+    # a 5 % heavier fork about the steering axis: still caught on the wobble
     b = venox.bike
     heavier = dataclasses.replace(b, fork=dataclasses.replace(b.fork,
-                                                              inertia=b.fork.inertia * 1.03))
+                                                              inertia=b.fork.inertia * 1.05))
     wrong = stability(heavier, sc.radius, venox.run.speed, turn=sc.turn)
     bad = hs.StabilityCheck(model=wrong, lin=chk.lin, fit=chk.fit)
     hs.compare(bad, None, venox.run.config.dt)
