@@ -144,9 +144,16 @@ tyre:
   # choices do to the roll centres.
   unloaded_radius_mm: 228.6       # assumption
   # ground_z_mm: -69.3            # give a number to override the derived ground height
+  # The force law of the steady turn (issue 15): a Magic Formula file in models/tyres. The seed
+  # gives no tyre data. Assumption: an MF 6.1 set of a Formula Student tyre (its provenance,
+  # licence and our two scaling factors are in the file). Its own size is not used: the contact
+  # geometry stays the 18 in tyre above, the radial rate the seed's 200 N/mm.
+  force_law: fsae_mf61            # assumption
+  vertical_damping_Ns_per_m: 500.0  # assumption: the multibody's tyre damping (zero when steady)
 
 vehicle:
-  # Only the anti-dive and anti-squat percentages use these.
+  # The CoG height: of the sprung mass above the ground (the anti-dive and anti-squat
+  # percentages and the steady turn use it).
   cg_height_mm: 300.0             # assumption: not in the seed; a round figure for an FS car
   front_brake_fraction: 0.65      # assumption: not in the seed
   brakes: outboard                # assumption: anti-dive from the contact patch's path
@@ -157,6 +164,15 @@ vehicle:
   # f = sqrt((K_wheel + K_tyre) / m_u) / (2 pi) (19.39 kg from either axle). Whether they include
   # the driver the seed does not say; assumption: yes (a design-target corner mass).
   driver_included_in_sprung_mass: true   # assumption
+  # The steady turn's mass model (issue 15). The sprung mass (4 corners, 306.7 kg) sits at
+  # cg_height_mm above the ground, its x placed so that it splits 68.26 / 85.09 kg a corner
+  # between the contact patches; every moving part of a corner together weighs the decoded
+  # unsprung mass (the upright takes what the wheel and the parts below leave).
+  sprung_inertia_kgm2: {xx: 30.0, yy: 110.0, zz: 120.0}   # assumption: a driver and chassis
+  wheel_mass_kg: 6.5                    # assumption: a 10 in rim and tyre
+  wheel_spin_inertia_kgm2: 0.20         # assumption
+  wheel_transverse_inertia_kgm2: 0.12   # assumption
+  rack_per_rev_mm: 89.0                 # assumption: a 3.5 in/rev rack (steering-wheel angle)
   # Inertias of the moving parts: used only by the multibody path, where a quasi-static drive
   # makes them irrelevant to the poses. Assumption: round masses, solid-body inertias.
   part_masses_kg:                 # assumption

@@ -209,6 +209,14 @@ class Car:
     inconsistencies: tuple
     gravity: float = GRAVITY
     assumptions: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    # For the steady turn (issue 15): the full car's dynamics data (assumptions in the file).
+    sprung_inertia: tuple = (30.0, 110.0, 120.0)   #: kg·m², principal, about the sprung CoM
+    wheel_mass: float = 6.5                        #: kg, rim and tyre (part of the unsprung)
+    wheel_spin_inertia: float = 0.20               #: kg·m²
+    wheel_transverse_inertia: float = 0.12         #: kg·m²
+    rack_per_rev: float = 0.089                    #: m of rack travel per steering-wheel turn
+    tyre_law: str = "fsae_mf61"                    #: the Magic Formula file (models/tyres)
+    tyre_damping: float = 500.0                    #: N·s/m, vertical (simulation transients)
 
     def axle(self, name: str) -> Axle:
         """The ``"front"`` or ``"rear"`` axle."""
@@ -416,6 +424,8 @@ def load_car_file(path) -> Car:
     ty = r.sub("tyre")
     tyre_k = ty.num("vertical_stiffness_N_per_mm", positive=True) * 1e3
     tyre_r = ty.num("unloaded_radius_mm", positive=True, hi=600.0) * 1e-3
+    tyre_law = ty.text("force_law", "fsae_mf61")
+    tyre_damping = ty.num("vertical_damping_Ns_per_m", 500.0, nonneg=True)
 
     ve = r.sub("vehicle")
     cg = ve.num("cg_height_mm", positive=True, hi=2000.0) * 1e-3
@@ -423,6 +433,22 @@ def load_car_file(path) -> Car:
     brakes = ve.text("brakes", "outboard", choices=("outboard", "inboard"))
     drive = ve.text("drive", "inboard", choices=("outboard", "inboard"))
     driver = ve.flag("driver_included_in_sprung_mass", True)
+    inertia = ve.sub("sprung_inertia_kgm2", optional=True)
+    sprung_inertia = ((inertia.num("xx", positive=True), inertia.num("yy", positive=True),
+                       inertia.num("zz", positive=True)) if inertia is not None
+                      else (30.0, 110.0, 120.0))
+    if inertia is not None:
+        inertia.finish()
+        i1, i2, i3 = sprung_inertia
+        if i1 > i2 + i3 or i2 > i1 + i3 or i3 > i1 + i2:
+            ve.fail("sprung_inertia_kgm2", f"{sprung_inertia} breaks the triangle inequality")
+    wheel_mass = ve.num("wheel_mass_kg", 6.5, positive=True, hi=50.0)
+    wheel_is = ve.num("wheel_spin_inertia_kgm2", 0.20, positive=True, hi=5.0)
+    wheel_it = ve.num("wheel_transverse_inertia_kgm2", 0.12, positive=True, hi=5.0)
+    if wheel_is > 2 * wheel_it:
+        ve.fail("wheel_spin_inertia_kgm2", f"{wheel_is:g} is more than twice the transverse "
+                f"inertia {wheel_it:g}: no rigid wheel has that")
+    rack_per_rev = ve.num("rack_per_rev_mm", 89.0, positive=True, hi=500.0) * 1e-3
     pm = ve.sub("part_masses_kg")
     parts = {k: pm.num(k, positive=True) for k in PART_NAMES}
 
@@ -488,6 +514,9 @@ def load_car_file(path) -> Car:
         "driver in the sprung mass": "vehicle.driver_included_in_sprung_mass",
         "part masses and inertias (multibody only)": "vehicle.part_masses_kg",
         "pushrod on the lower wishbone": "topology.pushrod_mount",
+        "tyre force law (Magic Formula set)": "tyre.force_law",
+        "sprung inertia, wheel mass and inertias": "vehicle.sprung_inertia_kgm2, wheel_*",
+        "steering rack per steering-wheel turn": "vehicle.rack_per_rev_mm",
     }
     car = Car(key=path.stem, name=name, aliases=aliases, source=str(path),
               provenance=provenance.strip(), front=axles["front"], rear=axles["rear"],
@@ -496,7 +525,10 @@ def load_car_file(path) -> Car:
               front_brake_fraction=brake_frac, brakes=brakes, drive=drive,
               driver_included=driver, part_masses=MappingProxyType(parts),
               seed_values=_freeze(seed_values), inconsistencies=incons,
-              assumptions=MappingProxyType(assumptions))
+              assumptions=MappingProxyType(assumptions), sprung_inertia=sprung_inertia,
+              wheel_mass=wheel_mass, wheel_spin_inertia=wheel_is,
+              wheel_transverse_inertia=wheel_it, rack_per_rev=rack_per_rev,
+              tyre_law=tyre_law, tyre_damping=tyre_damping)
     _check_geometry(car, path)
     return car
 
