@@ -241,3 +241,165 @@ def write_axle_urdf(car: Car, axle: str, path) -> AxleLayout:
     text, layout = axle_urdf(car, axle)
     atomic_write_text(path, text)
     return layout
+
+
+# --------------------------------------------------------------------------------------------
+# The full car (issue 15): a floating chassis with both axles, wheels and no test-rig pads
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class CarLayout:
+    """What the full car's simulation needs besides the URDF text (names, frames, closures).
+
+    ``frames``/``coms`` as :class:`AxleLayout`; ``wheels[(axle, side)]`` the wheel joint's name;
+    ``arb[(axle, side)]`` the bar arm's joint; ``bell_crank[(axle, side)]`` its link;
+    ``rack`` the rack joint; ``closures`` the loops closed by point-to-point constraints.
+    """
+
+    frames: dict
+    coms: dict
+    closures: tuple
+    wheels: dict
+    arb: dict
+    bell_crank: dict
+    uprights: dict
+    rack: str
+    sign: dict
+
+
+def _inertia_tensor(It: float, Is: float, axis) -> np.ndarray:
+    a = _unit(axis)
+    return It * np.eye(3) + (Is - It) * np.outer(a, a)
+
+
+def _link_full(name: str, mass: float, com_rel, inertia, segments=()) -> str:
+    vis = ""
+    for p0, p1, radius in segments:
+        p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+        d = p1 - p0
+        length = float(np.linalg.norm(d))
+        if length < 1e-6:
+            continue
+        u = d / length
+        pitch = math.acos(max(-1.0, min(1.0, u[2])))
+        yaw = math.atan2(u[1], u[0])
+        vis += (f"    <visual><origin xyz=\"{_vec(0.5 * (p0 + p1))}\" rpy=\"0 {_num(pitch)} "
+                f"{_num(yaw)}\"/><geometry><cylinder radius=\"{_num(radius)}\" "
+                f"length=\"{_num(length)}\"/></geometry></visual>\n")
+    I = np.asarray(inertia, dtype=float)
+    if I.ndim == 0:
+        I = float(I) * np.eye(3)
+    return (f"  <link name={quoteattr(name)}>\n"
+            f"    <inertial><origin xyz=\"{_vec(com_rel)}\" rpy=\"0 0 0\"/>"
+            f"<mass value=\"{_num(mass)}\"/><inertia ixx=\"{_num(I[0, 0])}\" "
+            f"ixy=\"{_num(I[0, 1])}\" ixz=\"{_num(I[0, 2])}\" iyy=\"{_num(I[1, 1])}\" "
+            f"iyz=\"{_num(I[1, 2])}\" izz=\"{_num(I[2, 2])}\"/></inertial>\n{vis}  </link>\n")
+
+
+def car_urdf(car: Car, vm=None) -> tuple[str, CarLayout]:
+    """The URDF text of the whole car (floating chassis, both axles, wheels) and its layout.
+
+    Masses, centres of mass and inertias are :class:`cornering.car.vehicle.Vehicle`'s, the ones
+    the steady-state solver uses: the sprung body is the base link (its inertia about its centre
+    of mass, harness axes), the rack, and per corner the wishbones, upright, tie rod, bell crank,
+    pushrod, bar arm, drop link (isotropic inertias of :func:`cornering.car.vehicle.sphere_inertia`)
+    and the wheel on a continuous joint about its spin axis. The loops are closed by the
+    simulation with point-to-point constraints (:attr:`CarLayout.closures`), as in
+    :func:`axle_urdf`.
+    """
+    from cornering.car.vehicle import PART_SIZES, RACK_MASS, sphere_inertia, vehicle
+    vm = vm or vehicle(car)
+    links, joints = [], []
+    frames, coms = {"chassis": np.zeros(3)}, {"chassis": np.asarray(vm.sprung_com, dtype=float)}
+    closures, wheels, arb, bcs, ups, sign = [], {}, {}, {}, {}, {}
+
+    def add_link(name, origin, com, mass, inertia, segments=()):
+        frames[name] = np.asarray(origin, dtype=float)
+        coms[name] = np.asarray(com, dtype=float)
+        rel = [(np.asarray(a) - origin, np.asarray(b) - origin, r) for a, b, r in segments]
+        links.append(_link_full(name, mass, coms[name] - frames[name], inertia, rel))
+
+    def add_joint(name, kind, parent, child, axis=None, limit=None):
+        joints.append(_joint(name, kind, parent, child, frames[child] - frames[parent], axis,
+                             limit))
+
+    links.append(_link_full("chassis", vm.sprung_mass, vm.sprung_com, vm.sprung_inertia))
+    e = np.array(car.front.left.rack_axis, dtype=float)
+    rack_com = car.front.left.points["tierod_inner"] * np.array([1, 0, 1])
+    add_link("rack", (0.0, 0.0, 0.0), rack_com, RACK_MASS, sphere_inertia(RACK_MASS, 0.4))
+    add_joint("rack", "prismatic", "chassis", "rack", e, 0.2)
+    for axle in ("front", "rear"):
+        ax = car.axle(axle)
+        pm, pi = vm.part_mass[axle], vm.part_inertia[axle]
+        for side in SIDES:
+            c: Corner = ax.corner(side)
+            p = {k: np.array(v, dtype=float) for k, v in c.points.items()}
+            sfx = f"_{axle}_{side}"
+            sign[(axle, side)] = c.sign
+            wc = p["wheel_center"]
+            add_link("lca" + sfx, p["lca_front"],
+                     (p["lca_front"] + p["lca_rear"] + p["lca_outer"]) / 3, pm["lca"], pi["lca"],
+                     [(p["lca_front"], p["lca_outer"], 0.01), (p["lca_rear"], p["lca_outer"], 0.01)])
+            add_joint("lca" + sfx, "revolute", "chassis", "lca" + sfx,
+                      _unit(p["lca_rear"] - p["lca_front"]), math.pi / 2)
+            add_link("uca" + sfx, p["uca_front"],
+                     (p["uca_front"] + p["uca_rear"] + p["uca_outer"]) / 3, pm["uca"], pi["uca"],
+                     [(p["uca_front"], p["uca_outer"], 0.01), (p["uca_rear"], p["uca_outer"], 0.01)])
+            add_joint("uca" + sfx, "revolute", "chassis", "uca" + sfx,
+                      _unit(p["uca_rear"] - p["uca_front"]), math.pi / 2)
+            add_link("upright" + sfx, p["lca_outer"], wc, pm["upright"], pi["upright"],
+                     [(p["lca_outer"], p["uca_outer"], 0.015),
+                      (p["lca_outer"], p["tierod_outer"], 0.01)])
+            add_joint("upright" + sfx, "spherical", "lca" + sfx, "upright" + sfx, (1, 0, 0))
+            closures.append(Closure("uca" + sfx, "uca" + sfx, "upright" + sfx,
+                                    tuple(p["uca_outer"]), c.seed_name("uca_outer")))
+            ups[(axle, side)] = "upright" + sfx
+            aL = c.sign * np.asarray(c.spin_axis, dtype=float)
+            add_link("wheel" + sfx, wc, wc, pm["wheel"],
+                     _inertia_tensor(car.wheel_transverse_inertia, car.wheel_spin_inertia, aL),
+                     [(wc - aL * 0.1, wc + aL * 0.1, c.loaded_radius)])
+            add_joint("wheel" + sfx, "continuous", "upright" + sfx, "wheel" + sfx, aL)
+            wheels[(axle, side)] = "wheel" + sfx
+            tie_parent = "rack" if ax.steered else "chassis"
+            L_t = np.linalg.norm(p["tierod_outer"] - p["tierod_inner"])
+            add_link("tie_rod" + sfx, p["tierod_inner"], 0.5 * (p["tierod_inner"] + p["tierod_outer"]),
+                     pm["tie_rod"], sphere_inertia(pm["tie_rod"], L_t),
+                     [(p["tierod_inner"], p["tierod_outer"], 0.008)])
+            add_joint("tie_rod" + sfx, "spherical", tie_parent, "tie_rod" + sfx, (1, 0, 0))
+            closures.append(Closure("tie_rod" + sfx, "tie_rod" + sfx, "upright" + sfx,
+                                    tuple(p["tierod_outer"]), c.seed_name("tierod_outer")))
+            add_link("bell_crank" + sfx, p["bc_center"],
+                     (p["bc_center"] + p["prod_inboard"] + p["damper_outboard"]) / 3,
+                     pm["bell_crank"], pi["bell_crank"],
+                     [(p["bc_center"], p["prod_inboard"], 0.01),
+                      (p["bc_center"], p["damper_outboard"], 0.01)])
+            add_joint("bell_crank" + sfx, "revolute", "chassis", "bell_crank" + sfx,
+                      _unit(p["bc_axis"] - p["bc_center"]), math.pi)
+            bcs[(axle, side)] = "bell_crank" + sfx
+            carrier = "lca" + sfx if c.pushrod_mount == "lca" else "upright" + sfx
+            add_link("pushrod" + sfx, p["prod_outboard"],
+                     0.5 * (p["prod_outboard"] + p["prod_inboard"]), pm["pushrod"],
+                     pi["pushrod"], [(p["prod_outboard"], p["prod_inboard"], 0.008)])
+            add_joint("pushrod" + sfx, "spherical", carrier, "pushrod" + sfx, (1, 0, 0))
+            closures.append(Closure("pushrod" + sfx, "pushrod" + sfx, "bell_crank" + sfx,
+                                    tuple(p["prod_inboard"]), c.seed_name("prod_inboard")))
+            add_link("arb_arm" + sfx, p["arb_bend"], 0.5 * (p["arb_bend"] + p["leaf_link"]),
+                     pm["arb_arm"], pi["arb_arm"], [(p["arb_bend"], p["leaf_link"], 0.008)])
+            add_joint("arb_arm" + sfx, "revolute", "chassis", "arb_arm" + sfx,
+                      _unit(p["arb_bend"] - p["arb_center"]), math.pi)
+            arb[(axle, side)] = "arb_arm" + sfx
+            add_link("drop_link" + sfx, p["drop_link"], 0.5 * (p["drop_link"] + p["leaf_link"]),
+                     pm["drop_link"], pi["drop_link"], [(p["drop_link"], p["leaf_link"], 0.006)])
+            add_joint("drop_link" + sfx, "spherical", "bell_crank" + sfx, "drop_link" + sfx,
+                      (1, 0, 0))
+            closures.append(Closure("drop_link" + sfx, "drop_link" + sfx, "arb_arm" + sfx,
+                                    tuple(p["leaf_link"]), c.seed_name("leaf_link")))
+    assert PART_SIZES  # the sizes are the vehicle's (its inertias are used above)
+    text = (f'<?xml version="1.0"?>\n<!-- {car.name}, the whole car: generated by urdf_gen.car -->\n'
+            f'<robot name={quoteattr(car.key)}>\n' + "".join(links) + "".join(joints)
+            + "</robot>\n")
+    layout = CarLayout(frames, coms, tuple(closures), wheels, arb, bcs, ups, "rack", sign)
+    return text, layout
+
+
+__all__ += ["CarLayout", "car_urdf"]

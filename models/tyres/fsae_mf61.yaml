@@ -17,7 +17,7 @@
 #
 # Only the force coefficients are copied (every coefficient that enters F_x and F_y; the rest of
 # the file, moments, relaxation, structural and contact-patch data, is not used). Our changes are
-# the two scaling factors under `scaling`, marked in `assumptions`.
+# the two scaling factors under `scaling` and PKX2, marked in `assumptions`.
 schema: cornering-car-tyre/1
 name: FSAE MF 6.1 (MFeval example, OptimumTire FSAE template)
 provenance: >
@@ -54,7 +54,7 @@ coefficients:
   PEX3: 0.0
   PEX4: 0.0
   PKX1: 50.0
-  PKX2: -80.0
+  PKX2: 0.0                       # ours (the file's -80.0): see assumptions
   PKX3: 0.0
   PHX1: 0.0
   PHX2: 0.0
@@ -125,3 +125,9 @@ assumptions:
     on asphalt reaches about 1.5-1.8 g, and belt data is commonly scaled by about 0.6-0.7 for a
     track. 0.6 gives a peak lateral friction of 1.9 at the static loads (1.8 at 1000 N).
   LMUY: "ours, as LMUX (the same factor for both directions)"
+  PKX2: >
+    ours: the file's PKX2 = -80 makes the longitudinal slip stiffness Fz (PKX1 + PKX2 dfz) vanish
+    at 1.625 kN and turn negative above it, inside the file's own load range (FZMAX 2 kN): the
+    outer rear wheel of a 1.4 g turn (1.7 kN) would have no traction and a driven wheel would
+    spin up. 0 keeps the file's slip stiffness per unit load at the nominal load (50) at every
+    load.

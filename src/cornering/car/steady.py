@@ -96,7 +96,7 @@ def _mv(R, v):
 
 
 def _evaluate(vm: Vehicle, x: np.ndarray, radius: float, speed: float, tau: float,
-              details: bool = False):
+              details: bool = False, offsets=None):
     """Scaled residuals (n, 14) of the unknowns ``x`` (n, 14); with ``details`` also a dict."""
     car = vm.car
     n = x.shape[0]
@@ -146,7 +146,8 @@ def _evaluate(vm: Vehicle, x: np.ndarray, radius: float, speed: float, tau: floa
     for i, (axle, side) in enumerate(CORNERS):
         s_i = x[:, 5 + i]
         kappa = x[:, 9 + i]
-        b = corner_bodies(car, axle, side, s_i, rack if axle == "front" else 0.0)
+        b = corner_bodies(car, axle, side, s_i, rack if axle == "front" else 0.0,
+                          None if offsets is None else offsets[i])
         sg = 1.0 if side == "left" else -1.0
         pm = vm.part_mass[axle]
         q = np.zeros(n)
@@ -265,9 +266,9 @@ def _guess(vm: Vehicle, radius: float, speed: float, tau: float) -> np.ndarray:
     return x
 
 
-def _newton(vm, x0, radius, speed, tau, tol=RESIDUAL_TOL, max_iter=MAX_ITER):
+def _newton(vm, x0, radius, speed, tau, tol=RESIDUAL_TOL, max_iter=MAX_ITER, offsets=None):
     x = np.array(x0, dtype=float)
-    r = _evaluate(vm, x[None], radius, speed, tau)[0]
+    r = _evaluate(vm, x[None], radius, speed, tau, offsets=offsets)[0]
     err = float(np.abs(r).max())
     it = 0
     while err > tol and it < max_iter:
@@ -275,7 +276,7 @@ def _newton(vm, x0, radius, speed, tau, tol=RESIDUAL_TOL, max_iter=MAX_ITER):
         X = np.repeat(x[None], N_UNKNOWNS + 1, axis=0)
         X[1:] += np.diag(_FD)
         try:
-            Rr = _evaluate(vm, X, radius, speed, tau)
+            Rr = _evaluate(vm, X, radius, speed, tau, offsets=offsets)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError):
             return x, err, it, False
         J = (Rr[1:] - Rr[0]).T / _FD
@@ -291,7 +292,7 @@ def _newton(vm, x0, radius, speed, tau, tol=RESIDUAL_TOL, max_iter=MAX_ITER):
         for _ in range(8):
             xn = x + lam * dx
             try:
-                rn = _evaluate(vm, xn[None], radius, speed, tau)[0]
+                rn = _evaluate(vm, xn[None], radius, speed, tau, offsets=offsets)[0]
             except (ValueError, FloatingPointError, np.linalg.LinAlgError):
                 rn = None
             if rn is not None and np.all(np.isfinite(rn)) and np.abs(rn).max() < max(err, tol):
@@ -383,18 +384,21 @@ class TurnResult:
         return out
 
 
-def _finish(vm, res: TurnResult, radius, speed, tau):
+def _finish(vm, res: TurnResult, radius, speed, tau, offsets=None):
     car = vm.car
-    r, det = _evaluate(vm, res.x[None], radius, speed, tau, details=True)
+    r, det = _evaluate(vm, res.x[None], radius, speed, tau, details=True, offsets=offsets)
     x = res.x
     res.roll = float(tau * x[1])
     res.pitch = float(x[2])
     res.heave = float(x[0] - (vm.sprung_com[2] - car.ground_z))
     res.rack = float(x[4])
     # road-wheel steer from the kinematics (positive left), into-turn positive
-    from .kinematics import corner_kinematics
-    st = [float(corner_kinematics(car, "front", side, x[5 + i], x[4]).outputs["steer"][0])
-          for i, side in enumerate(("left", "right"))]
+    st = []
+    for i, side in enumerate(("left", "right")):
+        a = corner_bodies(car, "front", side, x[5 + i], x[4],
+                          None if offsets is None else offsets[i]).spin_axis[0]
+        sg = 1.0 if side == "left" else -1.0
+        st.append(math.atan2(-sg * a[0], sg * a[1]))     # metrics' steer: heading, left +
     res.steer_wheels = tau * np.array(st)
     # the heading's yaw ψ adds nothing to the steer relative to the chassis
     res.steer = float(np.mean(res.steer_wheels))
@@ -417,7 +421,7 @@ def _finish(vm, res: TurnResult, radius, speed, tau):
 
 def solve_turn(car: Car, radius: float, speed: float | None = None, *,
                lateral_accel: float | None = None, turn: str = "left",
-               vm: Vehicle | None = None, guess=None) -> TurnResult:
+               vm: Vehicle | None = None, guess=None, offsets=None) -> TurnResult:
     """The steady turn of ``car`` at radius ``radius`` [m] and speed [m/s] (or V²/R [m/s²]).
 
     Parameters
@@ -432,6 +436,9 @@ def solve_turn(car: Car, radius: float, speed: float | None = None, *,
         The dynamics data (default :func:`cornering.car.vehicle.vehicle` of ``car``).
     guess : TurnResult or array_like, optional
         A starting point (another turn's solution): continuation.
+    offsets : array_like, shape (4, 10), optional
+        Hold each corner's kinematic loops open by these amounts [m] (FL, FR, RL, RR; rows as
+        :mod:`cornering.car.kinematics`): how a multibody's closure gaps move the turn.
 
     Returns
     -------
@@ -459,14 +466,14 @@ def solve_turn(car: Car, radius: float, speed: float | None = None, *,
         if isinstance(guess, TurnResult) and guess.turn != turn:
             x0[[1, 3, 4]] *= -1.0
             x0[[5, 6, 7, 8, 9, 10, 11, 12]] = x0[[6, 5, 8, 7, 10, 9, 12, 11]]
-    x, err, it, ok = _newton(vm, x0, radius, speed, tau)
+    x, err, it, ok = _newton(vm, x0, radius, speed, tau, offsets=offsets)
     if not ok and guess is None:
         # continuation in speed from a slow turn
         steps = 6
         xs = _guess(vm, radius, speed, tau)
         for k in range(1, steps + 1):
             v = speed * k / steps
-            xs, err, it2, ok = _newton(vm, xs, radius, v, tau)
+            xs, err, it2, ok = _newton(vm, xs, radius, v, tau, offsets=offsets)
             it += it2
             if not ok:
                 break
@@ -479,7 +486,7 @@ def solve_turn(car: Car, radius: float, speed: float | None = None, *,
                        f"({speed ** 2 / radius / 9.81:.2f} g): the equilibrium did not converge "
                        f"(residual {err:.1e}); the tyres cannot hold it")
         return res
-    _finish(vm, res, radius, speed, tau)
+    _finish(vm, res, radius, speed, tau, offsets)
     res.message = "converged"
     return res
 

@@ -159,14 +159,17 @@ def _rot(c, e, th, X):
     return c + cth * r + sth * np.cross(e, r) + (1.0 - cth) * (r @ e)[:, None] * e
 
 
-def corner_bodies(car: Car, axle: str, side: str, travel, rack=0.0) -> CornerBodies:
+def corner_bodies(car: Car, axle: str, side: str, travel, rack=0.0,
+                  offsets=None) -> CornerBodies:
     """The moving bodies of one corner at wheel travel ``travel`` and rack ``rack`` [m].
 
-    Uses the constraint solver of :mod:`cornering.car.kinematics` (the corner's geometry).
+    Uses the constraint solver of :mod:`cornering.car.kinematics` (the corner's geometry);
+    ``offsets`` (10,) holds its loops open by the given amounts [m] (see
+    :meth:`cornering.car.kinematics.CornerSolver.solve`), for error budgets.
     """
     from .kinematics import solve_corner
     corner = car.axle(axle).corner(side)
-    sol = solve_corner(corner, travel, rack)
+    sol = solve_corner(corner, travel, rack, offsets=offsets)
     s = sol.solver
     p = s.pts
     th = sol.angles
