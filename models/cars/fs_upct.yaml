@@ -173,8 +173,10 @@ vehicle:
   wheel_spin_inertia_kgm2: 0.20         # assumption
   wheel_transverse_inertia_kgm2: 0.12   # assumption
   rack_per_rev_mm: 89.0                 # assumption: a 3.5 in/rev rack (steering-wheel angle)
-  # Inertias of the moving parts: used only by the multibody path, where a quasi-static drive
-  # makes them irrelevant to the poses. Assumption: round masses, solid-body inertias.
+  # The moving parts' masses: irrelevant to the kinematics rig's poses (a quasi-static drive);
+  # in the steady turn (both paths) every part but the upright weighs this, the upright takes the
+  # rest of the decoded unsprung mass (upright_and_wheel is the rig's). Assumption: round masses,
+  # solid-sphere inertias.
   part_masses_kg:                 # assumption
     upright_and_wheel: 15.0
     lca: 1.0

@@ -766,3 +766,123 @@ def kinematics(car, outdir=None, *, axles=("front", "rear"), sweeps=("parallel",
 def write_kinematics(car, outdir, **kw):
     """:func:`kinematics` with its files written to ``outdir`` (the CLI's ``cornering kinematics``)."""
     return kinematics(car, outdir, **kw)
+
+
+# --------------------------------------------------------------------------------------------
+# The car in a steady turn (issue 15): solver, multibody, maps, validation
+# --------------------------------------------------------------------------------------------
+
+def _car(car):
+    return load_car(car) if isinstance(car, (str, Path)) else car
+
+
+def solve_car(car, radius: float, speed: float | None = None, *,
+              lateral_accel: float | None = None, turn: str = "left", limit: bool = True):
+    """The car's steady turn at radius [m] and speed [m/s] (or V²/R [m/s²]): the nonlinear
+    four-wheel solver (:func:`cornering.car.steady.solve_turn`).
+
+    Returns a :class:`cornering.car.steady.TurnResult`. A turn beyond grip comes back with
+    ``ok`` False and, with ``limit``, a ``message`` naming the largest feasible speed at that
+    radius (:func:`cornering.car.steady.max_speed`).
+    """
+    from .car.steady import max_speed, solve_turn
+    car = _car(car)
+    res = solve_turn(car, radius, speed, lateral_accel=lateral_accel, turn=turn)
+    if not res.ok and limit:
+        v, t = max_speed(car, radius, turn)
+        if t is not None and res.speed > v:
+            res.message = (f"no steady turn at R = {radius:g} m, V = {res.speed:.3g} m/s "
+                           f"({res.lateral_accel_g:.2f} g): beyond the tyres' grip; the "
+                           f"largest feasible speed at this radius is {v:.2f} m/s "
+                           f"({v * v / radius / car.gravity:.2f} g)")
+        elif t is None:
+            res.message += "; no steady turn found even at 0.2 g"
+    return res
+
+
+def simulate_car(car, radius: float, speed: float | None = None, *,
+                 lateral_accel: float | None = None, turn: str = "left", dt: float = 5e-4,
+                 duration: float = 60.0, continuation: float = 2.0, progress=None):
+    """The car's turn in pybullet, settled, against the solver (``simulate --car``).
+
+    Solves the turn, runs the multibody with the driver until it settles, then two
+    continuations (dt and dt/2) for the error budget, and compares every quantity
+    (:func:`cornering.car.turns.run_turn`). Returns a :class:`cornering.car.turns.TurnOutcome`:
+    ``.turn`` (solver), ``.sim`` (settling run), ``.checks`` (error, tolerance, budget),
+    ``.textbook`` (the seed's formulas), ``.passed``.
+    """
+    from .car.turns import TurnScenario, run_turn
+    car = _car(car)
+    if speed is None:
+        if lateral_accel is None:
+            raise ValueError("give speed or lateral_accel")
+        speed = math.sqrt(lateral_accel * radius)
+    sc = TurnScenario(name="cli", car=car.source, radius=float(radius), speed=float(speed),
+                      lateral_g=None, turn=turn, dt=dt, duration=duration,
+                      continuation=continuation)
+    return run_turn(sc, progress=progress)
+
+
+def format_car_turn(res, car) -> str:
+    """``solve --car``'s table."""
+    from .car.turn_report import format_turn
+    return format_turn(res, _car(car).wheelbase)
+
+
+def format_car_comparison(outcome, car) -> str:
+    """``simulate --car``'s table: settled state, solver, error, tolerance and budget."""
+    from .car.turn_report import format_outcome
+    return format_outcome(outcome, _car(car).wheelbase)
+
+
+def write_car_maps(car, outdir, radii=None, speeds=None, turn: str = "left",
+                   progress=None) -> list:
+    """``map --car``: understeer gradient, roll and lateral load transfer over radius × speed,
+    up to the grip limit (CSV and PNGs in ``outdir``; :func:`cornering.car.maps.compute_car_map`).
+    """
+    from .car.maps import compute_car_map
+    from .car.turn_report import MAP_COLUMNS, map_figures, map_rows
+    from .common.files import Outputs
+    car = _car(car)
+    outputs = Outputs()
+    outputs.plan(outdir, "folder")
+    m = compute_car_map(car, radii, speeds, turn, progress=progress)
+    out = Path(outdir)
+    with outputs:
+        prov = ["car", "turn", "cornering_version", "git_commit"]
+        write_csv(out / "car_map.csv", stamped(map_rows(m), {"car": car.key, "turn": turn}),
+                  MAP_COLUMNS + prov)
+        lim = [{"radius_m": r, "max_speed_mps": v, "max_lateral_g": v * v / r / car.gravity}
+               for r, v in zip(m.radii, m.limit_speed)]
+        write_csv(out / "grip_limit.csv", stamped(lim, {"car": car.key, "turn": turn}),
+                  ["radius_m", "max_speed_mps", "max_lateral_g"] + prov)
+        map_figures(car, m, out)
+    return outputs.written
+
+
+def validate_car_turns(scenarios, jobs: int = 1, on_outcome=None) -> list:
+    """Cross-validate car turns: scenario files (``cornering-car-turns/1``) or
+    :class:`cornering.car.turns.TurnScenario` objects; outcomes in input order."""
+    from .car.turns import TurnScenario, load_turn_scenarios, run_turn
+    from .common.sweep import run
+    items = []
+    for s in scenarios:
+        items.extend([s] if isinstance(s, TurnScenario) else load_turn_scenarios(s))
+    return run(run_turn, items, jobs=jobs, on_result=on_outcome, label="car turn")
+
+
+def write_car_turn_report(outcomes, outdir, car="fs-upct", total_s: float | None = None) -> list:
+    """``car_turns.md``, ``car_textbook.csv`` and ``car_textbook.png`` in ``outdir``."""
+    from .car.turn_report import TEXTBOOK_COLUMNS, summary_markdown, textbook_figure, textbook_rows
+    car = _car(car)
+    out = Path(outdir)
+    L = car.wheelbase
+    atomic_write_text(out / "car_turns.md", summary_markdown(outcomes, L, total_s))
+    write_csv(out / "car_textbook.csv", textbook_rows(outcomes, L), TEXTBOOK_COLUMNS)
+    radii = tuple(sorted({o.scenario.radius for o in outcomes})) or (15.0, 30.0)
+    textbook_figure(car, outcomes, out / "car_textbook.png", radii=radii)
+    return [out / "car_turns.md", out / "car_textbook.csv", out / "car_textbook.png"]
+
+
+__all__ += ["solve_car", "simulate_car", "format_car_turn", "format_car_comparison",
+            "write_car_maps", "validate_car_turns", "write_car_turn_report"]

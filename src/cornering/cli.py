@@ -352,6 +352,8 @@ def build_parser(prog: str = "cornering") -> argparse.ArgumentParser:
 
     s = sub.add_parser("solve", help="solve one steady turn")
     _add_bike(s)
+    _car_option(s, "the nonlinear four-wheel steady-state solver (R and V at the sprung "
+                "centre of mass)")
     _turn_args(s)
     _variant_args(s)
     lo, hi = limits.TYRE_STIFFNESS_RANGE
@@ -362,6 +364,9 @@ def build_parser(prog: str = "cornering") -> argparse.ArgumentParser:
 
     s = sub.add_parser("map", help="steady-state cornering maps over radius × speed")
     _add_bike(s)
+    _car_option(s, "understeer gradient, roll and lateral load transfer over radius × speed up "
+                "to the grip limit (grid defaults for a car: radii 8:60 m, speeds 3:25 m/s, "
+                "12 x 14 points)")
     s.add_argument("--out", required=True, metavar="DIR", help="output folder (CSV and PNGs)")
     _map_grid_args(s)
     s.add_argument("--right", action="store_true", help="right turn (default: left)")
@@ -452,9 +457,20 @@ def _kinematics_args(s):
     s.add_argument("--quiet", action="store_true", help="no progress line")
 
 
+def _car_option(s, what: str):
+    """``--car NAME``: the command for a car instead of a bike (issue 15)."""
+    from .car.model import car_registry
+    cars = ", ".join(car_registry()) or "none"
+    s.add_argument("--car", default=None, metavar="NAME",
+                   help=f"a car instead of a bike ({cars}, or a cornering-car/1 YAML): {what}")
+
+
 def _simulate_args(s):
     from .bike import limits
     _add_bike(s)
+    _car_option(s, "the whole car in pybullet with a driver, its settled state against the "
+                "four-wheel solver with error-budget tolerances (R and V at the sprung centre "
+                "of mass; --dt, --duration, --right, --json, --csv apply)")
     _turn_args(s, simulation=True)
     s.add_argument("--duration", type=_positive("duration", "s"), default=60.0,
                    help=f"simulated time limit [s] (default 60, at most "
@@ -619,9 +635,48 @@ def cmd_import_bicycle(args) -> int:
     return EXIT_OK
 
 
+def _car_arg(args):
+    """The car of ``--car`` (KeyError listing the known cars, ModelError naming the file)."""
+    from . import api
+    if getattr(args, "bike", None) or getattr(args, "model_file", None):
+        raise CliError("give --car or --bike/--model-file, not both")
+    if getattr(args, "roll", None) is not None:
+        raise CliError("--roll is for bikes; give the car's --speed")
+    return api.load_car(args.car)
+
+
+def _solve_car(args) -> int:
+    from . import api
+    car = _car_arg(args)
+    res = api.solve_car(car, args.radius, args.speed, turn="right" if args.right else "left")
+    if not res.ok:
+        raise CliError(res.message)
+    if args.json:
+        from .car.turn_report import DEG as _D
+        rec = {"car": car.key, "radius_m": res.radius, "speed_mps": res.speed,
+               "turn": res.turn, "lateral_g": res.lateral_accel_g, "roll_deg": res.roll * _D,
+               "pitch_deg": res.pitch * _D, "steer_deg": res.steer * _D,
+               "steering_wheel_deg": res.steering_wheel * _D,
+               "body_slip_deg": res.body_slip * _D,
+               "understeer_gradient_deg_per_g": res.understeer_gradient(car.wheelbase) * _D,
+               "drive_torque_Nm": res.drive_torque}
+        for i, w in enumerate(("fl", "fr", "rl", "rr")):
+            rec[f"load_{w}_N"] = res.normal_loads[i]
+            rec[f"slip_{w}_deg"] = res.slip_angles[i] * _D
+            rec[f"lateral_force_{w}_N"] = res.lateral_forces[i]
+        from .common.version import provenance
+        rec.update(provenance())
+        print(api.to_json(rec))
+    else:
+        print(api.format_car_turn(res, car))
+    return EXIT_OK
+
+
 def cmd_solve(args) -> int:
     """Solve one turn and print it; an impossible turn is one line on stderr."""
     from . import api
+    if getattr(args, "car", None):
+        return _solve_car(args)
     bike = _load(args)
     turn = "right" if args.right else "left"
     posture, motors, bank = _variants(args)
@@ -638,9 +693,41 @@ def cmd_solve(args) -> int:
     return EXIT_OK
 
 
+def _map_car(args) -> int:
+    import numpy as np
+
+    from . import api
+    from .bike.maps import grid_axis
+    from .car.maps import DEFAULT_RADII, DEFAULT_SPEEDS
+    car = _car_arg(args)
+    bike_grid = (args.radii == (5.0, 300.0) and args.speeds == (1.0, 120.0 / 3.6)
+                 and args.n_radius == 60 and args.n_speed == 60)
+    if bike_grid:                  # the bike defaults: take the car's
+        radii = np.geomspace(*DEFAULT_RADII[:2], DEFAULT_RADII[2])
+        speeds = np.linspace(*DEFAULT_SPEEDS[:2], DEFAULT_SPEEDS[2])
+    else:
+        if args.n_radius * args.n_speed > 2500:
+            raise CliError(f"a car map of {args.n_radius} x {args.n_speed} points is more than "
+                           "the 2500 accepted (about 0.1 s a point on one core)")
+        radii = grid_axis(*args.radii, args.n_radius, args.radius_spacing, "radius", "m")
+        speeds = grid_axis(*args.speeds, args.n_speed, args.speed_spacing, "speed", "m/s")
+        if radii[0] < 3.0:
+            raise CliError(f"--radii: the car's smallest radius is 3 m, got {radii[0]:g}")
+    t0 = time.perf_counter()
+    paths = api.write_car_maps(car, args.out, radii=radii, speeds=speeds,
+                               turn="right" if args.right else "left",
+                               progress=_progress("car map", quiet=args.quiet))
+    print(f"map of {car.name}: {len(radii) * len(speeds)} turns and {len(radii)} grip limits "
+          f"in {time.perf_counter() - t0:.1f} s")
+    _wrote(paths)
+    return EXIT_OK
+
+
 def cmd_map(args) -> int:
     """Compute and write the maps."""
     from . import api
+    if getattr(args, "car", None):
+        return _map_car(args)
     points = args.n_radius * args.n_speed
     if points > MAP_MAX_POINTS:
         raise CliError(f"a map of {args.n_radius} x {args.n_speed} = {points} points is more "
@@ -846,22 +933,30 @@ def _validate_car_kinematics(args) -> tuple[int, bool, int]:
     """
     from . import api
     from .car import scenarios as car_scenarios
+    from .car import turns as car_turns
     from .common.files import Outputs
     given = [Path(f) for f in args.files]
     if given:
         car_files = [f for f in given if f.is_file() and car_scenarios.is_kinematics_file(f)]
-        args.files = [str(f) for f in given if f not in car_files]
-        car_only = bool(car_files) and not args.files
+        turn_files = [f for f in given if f.is_file() and car_turns.is_turn_file(f)]
+        args.files = [str(f) for f in given if f not in car_files and f not in turn_files]
+        car_only = bool(car_files or turn_files) and not args.files
     else:
+        from .harness.scenario import scenario_files
         car_files = [] if args.bike else car_scenarios.scenario_files()
+        all_turn_files = car_turns.turn_files()
+        turn_files = [] if args.bike else all_turn_files
+        # the motorcycles' default set: scenarios/*.yaml less the car-turn files
+        args.files = [str(f) for f in scenario_files() if f not in all_turn_files]
         car_only = False
+    turn_status, n_turns = _validate_car_turns(args, turn_files)
     scs = [s for f in car_files for s in car_scenarios.load_scenarios(f)]
     if args.only:
         scs = [s for s in scs if args.only in s.name]
     if not scs:
-        if car_only:
+        if car_only and not n_turns:
             raise CliError("no scenario matches")
-        return EXIT_OK, car_only, 0
+        return turn_status, car_only, n_turns
     outputs = Outputs()
     csv_path = None
     if args.csv:
@@ -897,7 +992,64 @@ def _validate_car_kinematics(args) -> tuple[int, bool, int]:
                      f"(tol {c.tolerance[c.worst] * c.output.factor:.3g})" for c in o.failing]
             print(f"  FAIL {o.name}: {o.reason}{'; ' + ', '.join(fails) if fails else ''}")
     _wrote(outputs.written)
-    return (EXIT_OK if n_pass == len(outcomes) else EXIT_UNSETTLED), car_only, len(outcomes)
+    status = EXIT_OK if n_pass == len(outcomes) else EXIT_UNSETTLED
+    return max(status, turn_status), car_only, len(outcomes) + n_turns
+
+
+def _validate_car_turns(args, files) -> tuple[int, int]:
+    """The car's steady turns in ``validate`` (files of ``cornering-car-turns/1``): (exit
+    status, how many ran). ``--csv FILE`` puts their rows in ``<stem>.car_turns.csv``;
+    ``--report DIR`` adds ``car_turns.md``, ``car_textbook.csv`` and ``car_textbook.png``."""
+    from . import api
+    from .car import turns as car_turns
+    from .common.files import Outputs
+    scs = [s for f in files for s in car_turns.load_turn_scenarios(f)]
+    if args.only:
+        scs = [s for s in scs if args.only in s.name]
+    if not scs:
+        return EXIT_OK, 0
+    outputs = Outputs()
+    csv_path = None
+    if args.csv:
+        p = Path(args.csv)
+        csv_path = outputs.plan(p.with_name(f"{p.stem}.car_turns.csv"))
+    if args.report:
+        outputs.plan(args.report, "folder")
+    t0 = time.perf_counter()
+    done = [0]
+
+    def report(i, o):
+        done[0] += 1
+        if args.quiet:
+            return
+        worst = max(o.checks, key=lambda c: c.ratio, default=None)
+        tail = (f"; closest to its tolerance: {car_turns.QUANTITIES[worst.quantity][0]} at "
+                f"{worst.ratio:.2f} of it" if worst is not None else "")
+        print(f"[car turn {done[0]}/{len(scs)}] {o.name}: {'PASS' if o.passed else 'FAIL'}: "
+              f"{o.reason}{tail}; {o.wall_time:.0f} s wall", file=sys.stderr, flush=True)
+    jobs = 1 if args.scheduler else (args.jobs or None)
+    if jobs is None:
+        from .common.sweep import default_jobs
+        jobs = min(default_jobs(), len(scs))
+    outcomes = api.validate_car_turns(scs, jobs=jobs, on_outcome=report)
+    total = time.perf_counter() - t0
+    with outputs:
+        if csv_path:
+            api.write_csv(csv_path, car_turns.outcome_rows(outcomes), car_turns.row_columns())
+        if args.report:
+            car = outcomes[0].scenario.car if outcomes else "fs-upct"
+            api.write_car_turn_report(outcomes, args.report, car, total)
+    n_pass = sum(o.passed for o in outcomes)
+    print(f"{n_pass}/{len(outcomes)} car turn scenarios pass ({total:.0f} s wall)")
+    for o in outcomes:
+        if not o.passed:
+            fails = [f"{car_turns.QUANTITIES[c.quantity][0]} {c.error * car_turns.QUANTITIES[c.quantity][1]:+.3g} "
+                     f"{car_turns.QUANTITIES[c.quantity][2]} (tol "
+                     f"{c.tolerance * car_turns.QUANTITIES[c.quantity][1]:.3g})"
+                     for c in o.checks if not c.passed]
+            print(f"  FAIL {o.name}: {o.reason}{'; ' + ', '.join(fails) if fails else ''}")
+    _wrote(outputs.written)
+    return (EXIT_OK if n_pass == len(outcomes) else EXIT_UNSETTLED), len(outcomes)
 
 
 def cmd_urdf(args) -> int:
@@ -920,11 +1072,58 @@ def _display_available() -> bool:
         os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+def _simulate_car(args) -> int:
+    from . import api
+    from .common.files import Outputs
+    car = _car_arg(args)
+    turn = "right" if args.right else "left"
+    if not 3.0 <= args.radius <= 1000.0:
+        raise CliError(f"radius {args.radius:g} m is outside the car's 3 to 1000 m")
+    if not 1.0e-4 <= args.dt <= 2.0e-3:
+        raise CliError(f"--dt {args.dt:g} s is outside the car's 0.0001 to 0.002 s")
+    if args.duration > 600:
+        raise CliError(f"--duration {args.duration:g} s is more than the car's 600 s")
+    for flag in ("gui", "history", "plot", "snapshot"):
+        if getattr(args, flag, None):
+            raise CliError(f"--{flag} is not available with --car yet")
+    outputs = Outputs()
+    if args.csv:
+        outputs.plan(args.csv)
+    res = api.solve_car(car, args.radius, args.speed, turn=turn)
+    if not res.ok:
+        raise CliError(res.message)
+    o = api.simulate_car(car, args.radius, args.speed, turn=turn, dt=args.dt,
+                         duration=args.duration,
+                         progress=_progress("simulate", unit="s",
+                                            quiet=args.quiet or args.json))
+    if args.json:
+        from .car.turn_report import turn_record
+        from .common.version import provenance
+        print(api.to_json({**turn_record(o, car.wheelbase), **provenance()}))
+    else:
+        print(api.format_car_comparison(o, car))
+    with outputs:
+        if args.csv:
+            from .car.turns import outcome_rows, row_columns
+            api.write_csv(args.csv, outcome_rows([o]), row_columns())
+    _wrote(outputs.written, to_stderr=args.json)
+    if o.sim is None or not o.sim.settled:
+        print(f"error: did not settle: {o.reason}", file=sys.stderr)
+        return EXIT_UNSETTLED
+    if not o.passed:
+        print("error: " + ", ".join(c.quantity for c in o.checks if not c.passed)
+              + " outside tolerance", file=sys.stderr)
+        return EXIT_UNSETTLED
+    return EXIT_OK
+
+
 def cmd_simulate(args) -> int:
     """Run a simulation and compare it with the solver."""
     from . import api
     from .bike import limits
     from .common.files import Outputs
+    if getattr(args, "car", None):
+        return _simulate_car(args)
     bike = _load(args)
     camera = _camera(args) if args.snapshot else {}     # refused before the run, not after
     turn = "right" if args.right else "left"

@@ -56,7 +56,7 @@ N_UNKNOWNS = len(UNKNOWNS)
 #: Newton stops when every scaled residual is below this (forces over the car's weight,
 #: moments over weight × 1 m, spin over weight × 0.2 m).
 RESIDUAL_TOL = 1e-11
-MAX_ITER = 40
+MAX_ITER = 25
 #: Finite-difference steps of the Jacobian, per unknown (SI).
 _FD = np.array([1e-7, 1e-7, 1e-7, 1e-7, 1e-7] + [1e-7] * 4 + [1e-8] * 4 + [1e-4])
 SHORT = ("fl", "fr", "rl", "rr")
@@ -421,7 +421,8 @@ def _finish(vm, res: TurnResult, radius, speed, tau, offsets=None):
 
 def solve_turn(car: Car, radius: float, speed: float | None = None, *,
                lateral_accel: float | None = None, turn: str = "left",
-               vm: Vehicle | None = None, guess=None, offsets=None) -> TurnResult:
+               vm: Vehicle | None = None, guess=None, offsets=None,
+               max_iter: int = MAX_ITER) -> TurnResult:
     """The steady turn of ``car`` at radius ``radius`` [m] and speed [m/s] (or V²/R [m/s²]).
 
     Parameters
@@ -439,6 +440,8 @@ def solve_turn(car: Car, radius: float, speed: float | None = None, *,
     offsets : array_like, shape (4, 10), optional
         Hold each corner's kinematic loops open by these amounts [m] (FL, FR, RL, RR; rows as
         :mod:`cornering.car.kinematics`): how a multibody's closure gaps move the turn.
+    max_iter : int
+        Newton iterations allowed (a turn continued from a near one needs 3 to 5).
 
     Returns
     -------
@@ -466,7 +469,7 @@ def solve_turn(car: Car, radius: float, speed: float | None = None, *,
         if isinstance(guess, TurnResult) and guess.turn != turn:
             x0[[1, 3, 4]] *= -1.0
             x0[[5, 6, 7, 8, 9, 10, 11, 12]] = x0[[6, 5, 8, 7, 10, 9, 12, 11]]
-    x, err, it, ok = _newton(vm, x0, radius, speed, tau, offsets=offsets)
+    x, err, it, ok = _newton(vm, x0, radius, speed, tau, offsets=offsets, max_iter=max_iter)
     if not ok and guess is None:
         # continuation in speed from a slow turn
         steps = 6
@@ -500,25 +503,24 @@ def max_speed(car: Car, radius: float, turn: str = "left", *, vm: Vehicle | None
     """
     vm = vm or vehicle(car)
     g = vm.gravity
-    lo_v = math.sqrt(0.2 * g * radius)
-    lo = solve_turn(car, radius, lo_v, turn=turn, vm=vm)
+    lo = solve_turn(car, radius, math.sqrt(0.2 * g * radius), turn=turn, vm=vm)
     if not lo.ok:
         return 0.0, None
-    step = math.sqrt(0.2 * g * radius)
     hi_v = None
-    v = lo_v
-    while hi_v is None:
-        v_try = math.sqrt(v * v + step * step * 0.5)
-        t = solve_turn(car, radius, v_try, turn=turn, vm=vm, guess=lo)
+    a = 0.2
+    while hi_v is None:                     # march up in steps of 0.2 g, each from the last
+        a += 0.2
+        v_try = math.sqrt(a * g * radius)
+        t = solve_turn(car, radius, v_try, turn=turn, vm=vm, guess=lo, max_iter=12)
         if t.ok:
-            lo, v = t, v_try
-            if v > 100.0:
-                return v, lo
+            lo = t
+            if v_try > 100.0:
+                return v_try, lo
         else:
             hi_v = v_try
     while (hi_v - lo.speed) > rel_tol * lo.speed:
         mid = 0.5 * (lo.speed + hi_v)
-        t = solve_turn(car, radius, mid, turn=turn, vm=vm, guess=lo)
+        t = solve_turn(car, radius, mid, turn=turn, vm=vm, guess=lo, max_iter=12)
         if t.ok:
             lo = t
         else:
