@@ -4,7 +4,7 @@
 # skid-pad's, and 30 m). Run by `cornering validate` (all files) or
 # `cornering validate scenarios/fs_car.yaml`.
 schema: cornering-car-turns/1
-defaults: {car: fs-upct, dt_s: 0.0005, duration_s: 60, continuation_s: 2}
+defaults: {car: fs-upct, dt_s: 0.0005, duration_s: 60, continuation_s: 4}
 scenarios:
   - {name: fs-r15-0.2g-left, radius_m: 15, lateral_g: 0.2, turn: left}
   - {name: fs-r15-0.6g-left, radius_m: 15, lateral_g: 0.6, turn: left}

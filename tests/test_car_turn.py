@@ -50,18 +50,18 @@ def test_driver_steers_back_to_the_circle():
 
 
 def test_car_at_rest_in_the_multibody_sits_where_the_solver_puts_it():
-    """A cheap multibody check: on a very wide circle at walking pace the settled loads and
-    travels are the solver's (springs, preloads, tyres and masses in both)."""
+    """A cheap multibody check: on a wide circle at 6 m/s (0.02 g) the loads and travels after
+    2 s are the solver's (springs, preloads, tyres and masses in both)."""
     from cornering.car.model import load_car
     from cornering.car.simulation import CarSimConfig, CarSimulation
     from cornering.car.steady import solve_turn, steer_ratio
     from cornering.car.vehicle import vehicle
     car = load_car("fs-upct")
     vm = vehicle(car)
-    sol = solve_turn(car, 2000.0, 1.0)
-    cfg = CarSimConfig(dt=1e-3, ramp_time=0.0)
-    with CarSimulation(vm, 2000.0, 1.0, "left", steer_ratio(car), cfg) as sim:
-        res = sim.run(1.5, settle=False)
+    sol = solve_turn(car, 200.0, 6.0)
+    cfg = CarSimConfig(dt=5e-4, ramp_time=0.0, window=0.5)
+    with CarSimulation(vm, 200.0, 6.0, "left", steer_ratio(car), cfg) as sim:
+        res = sim.run(2.0, settle=False)
         gap = sim.gaps()
     st = sol.state()
     for w in ("fl", "fr", "rl", "rr"):
@@ -99,6 +99,7 @@ def test_fs_car_scenarios_cover_the_issue():
     (["simulate", "--car", "fs-upct", "--bike", "venox", "--radius", "15", "--speed", "10"],
      "not both"),
     (["simulate", "--car", "fs-upct", "--radius", "2", "--speed", "5"], "3 to 1000 m"),
+    (["simulate", "--car", "fs-upct", "--radius", "100", "--speed", "1.5"], "time step of at most"),
     (["solve", "--car", "fs-upct", "--radius", "15", "--speed", "16.5"],
      "largest feasible speed at this radius is 14."),
 ])

@@ -17,6 +17,8 @@ Quick use (SI units in and out)::
 from .api import (compare, describe_bike, format_comparison, format_steady, load_bike,
                   simulate, solve, validate, write_maps)
 from .api import describe_car, kinematics, load_car, write_kinematics
+from .api import (simulate_car, solve_car, validate_car_turns, write_car_maps,
+                  write_car_turn_report)
 from .bike.params import Bike, ModelError, known_bikes
 from .bike.steady import SteadyResult
 
@@ -24,4 +26,6 @@ from .common.version import __version__
 __all__ = ["load_bike", "solve", "simulate", "compare", "write_maps", "validate",
            "describe_bike",
            "format_steady", "format_comparison", "known_bikes", "Bike", "ModelError",
-           "SteadyResult", "load_car", "describe_car", "kinematics", "write_kinematics"]
+           "SteadyResult", "load_car", "describe_car", "kinematics", "write_kinematics",
+           "solve_car", "simulate_car", "write_car_maps", "validate_car_turns",
+           "write_car_turn_report"]

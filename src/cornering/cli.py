@@ -1089,6 +1089,9 @@ def _simulate_car(args) -> int:
     outputs = Outputs()
     if args.csv:
         outputs.plan(args.csv)
+    from .car.simulation import CarSimConfig, check_step
+    from .car.vehicle import vehicle
+    check_step(vehicle(car), args.speed, args.radius, CarSimConfig(dt=args.dt))
     res = api.solve_car(car, args.radius, args.speed, turn=turn)
     if not res.ok:
         raise CliError(res.message)

@@ -17,9 +17,10 @@ continuous joints. Force elements, applied every step:
 
 The driver holds the steering by the rack (a position servo) and the speed by the drive; it is
 told the circle and never sees the solver. The run is settled when, over a trailing window,
-roll, rack, speed, radius and yaw rate are steady and the path is the one asked for; the state
-is the window's mean. A run that does not settle says why (rolled over, diverged, steering at its
-lock, time limit).
+roll, rack, speed, radius and yaw rate have stopped drifting (the means of the window's halves
+agree, :data:`SETTLE_DRIFT`), none still moves a lot (:data:`SETTLE_STD`), and the path is the
+one asked for; the state is the window's mean. A run that does not settle says why (rolled
+over, diverged, steering at its lock, time limit).
 
 This module reads the model (:mod:`cornering.car.vehicle`: bodies, springs, tyres) and never
 imports a solver: the steering ratio the driver's feed-forward uses is passed in.
@@ -42,7 +43,7 @@ from .tyre import forces as tyre_forces
 from .vehicle import CORNERS, Vehicle
 
 __all__ = ["CarSimConfig", "CarSimResult", "CarSimulation", "simulate_turn", "STATE_KEYS",
-           "SETTLE_STD"]
+           "SETTLE_STD", "SETTLE_DRIFT", "check_step", "SPIN_STEP_LIMIT"]
 
 SHORT = ("fl", "fr", "rl", "rr")
 #: The settled state's keys (SI), as :meth:`cornering.car.steady.TurnResult.state`.
@@ -50,9 +51,16 @@ STATE_KEYS = (("roll", "pitch", "steer", "rack", "body_slip", "drive_torque", "y
                "speed", "radius")
               + tuple(f"{q}_{w}" for q in ("load", "slip", "lateral_force", "travel")
                       for w in SHORT))
-#: Largest window standard deviation of each settling signal (SI).
-SETTLE_STD = {"roll": math.radians(0.005), "rack": 3e-5, "speed": 2e-3, "radius": 3e-3,
-              "yaw_rate": 1e-3}
+#: Largest difference between the means of the trailing window's two halves (SI): the run has
+#: stopped drifting. A car near its grip limit keeps a small oscillation of its lightly damped
+#: yaw-sideslip mode (about 0.6 Hz, excited by the constraint solver's noise); its mean is what
+#: is compared, with its uncertainty in the error budget, so the verdict asks for no drift, not
+#: for no oscillation.
+SETTLE_DRIFT = {"roll": math.radians(0.002), "rack": 5e-6, "speed": 1e-3, "radius": 3e-3,
+                "yaw_rate": 2e-4}
+#: Largest window standard deviation (SI): a guard against a run that is still moving a lot.
+SETTLE_STD = {"roll": math.radians(0.05), "rack": 2e-4, "speed": 0.02, "radius": 0.02,
+              "yaw_rate": 0.01}
 
 
 @dataclass(frozen=True)
@@ -83,8 +91,8 @@ class CarSimConfig:
 
     dt: float = 5e-4
     duration: float = 60.0
-    window: float = 2.0
-    min_time: float = 6.0
+    window: float = 4.0
+    min_time: float = 10.0
     sample_every: int = 10
     erp: float = 0.8
     solver_iterations: int = 20
@@ -178,6 +186,33 @@ def _scale(k, a):
     return (k * a[0], k * a[1], k * a[2])
 
 
+#: Largest λ·dt of the wheel-spin mode (λ = r² K_x/(I V)) the explicit step is allowed (it
+#: diverges at 2).
+SPIN_STEP_LIMIT = 1.8
+
+
+def check_step(vm: Vehicle, speed: float, radius: float, cfg: CarSimConfig) -> None:
+    """Refuse a time step the tyres' longitudinal slip stiffness cannot take (ValueError).
+
+    The tyre force is explicit in the step: a wheel's spin relaxes to its free-rolling slip at
+    λ = r² K_x/(I_spin V), K_x the slip stiffness at 1.3 × the heaviest static load; past
+    λ·dt = 2 the step diverges. The run's slowest speed (its start) is checked.
+    """
+    car = vm.car
+    h = 1e-6
+    fz = 1.3 * max(vm.static_load.values())
+    kx = (tyre_forces(vm.tyre, h, 0.0, 0.0, fz)[0] - tyre_forces(vm.tyre, -h, 0.0, 0.0, fz)[0]) \
+        / (2 * h)
+    r = car.front.left.loaded_radius
+    v = min(speed, math.sqrt(cfg.start_g * vm.gravity * radius))
+    lam = r * r * kx / (car.wheel_spin_inertia * v)
+    if lam * cfg.dt > SPIN_STEP_LIMIT:
+        raise ValueError(f"at {v:.3g} m/s the tyres' slip stiffness ({kx / 1e3:.0f} kN per unit "
+                         f"slip) and the wheels' spin inertia need a time step of at most "
+                         f"{SPIN_STEP_LIMIT / lam * 1e3:.3g} ms (got {cfg.dt * 1e3:g} ms); give a "
+                         f"smaller --dt or a higher speed")
+
+
 class CarSimulation:
     """One car on one circle in pybullet (a context manager; :meth:`close` disconnects).
 
@@ -204,6 +239,7 @@ class CarSimulation:
         self.pb, self.vm, self.car = pb, vm, vm.car
         self.config = config or CarSimConfig()
         self.radius, self.speed, self.turn = float(radius), float(speed), turn
+        check_step(vm, self.speed, self.radius, self.config)
         self.tau = 1.0 if turn == "left" else -1.0
         self.centre = (0.0, self.tau * self.radius)
         text, self.layout = car_urdf(self.car, vm)
@@ -542,9 +578,14 @@ class CarSimulation:
         cfg = self.config
         why = []
         for q, lim in SETTLE_STD.items():
-            sd = float(np.std(hist[q][-n_win:]))
+            w = np.asarray(hist[q][-n_win:])
+            sd = float(np.std(w))
             if not sd <= lim:
                 why.append(f"std({q}) = {sd:.3g} > {lim:.3g}")
+            h = len(w) // 2
+            drift = float(abs(w[h:].mean() - w[:h].mean()))
+            if not drift <= SETTLE_DRIFT[q]:
+                why.append(f"drift({q}) = {drift:.3g} > {SETTLE_DRIFT[q]:.3g}")
         r = float(np.mean(hist["radius"][-n_win:]))
         v = float(np.mean(hist["speed"][-n_win:]))
         rl = cfg.radius_error_abs + cfg.radius_error_rel * self.radius

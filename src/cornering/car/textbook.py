@@ -137,7 +137,9 @@ def seed_load_transfer(car: Car, vm: Vehicle | None = None) -> dict:
     track of 1.2 m, but without M, H, b/l or h_roll. Returns the printed values, the formula's
     values on the model (M the total decoded mass, H the sprung CoG above the roll axis, the
     roll centres of the hardpoints, b/l the sprung mass's split), and for each axle the H that
-    would reproduce its printed value with everything else as the model has it.
+    would reproduce its printed value with everything else as the model has it; the same for
+    the full formula (61) (``full_formula``, ``full_formula_cg_height_needed``: the sprung CoG
+    height above the ground); and the one (M, H) pair (``joint``) that would give both.
     """
     p = textbook_inputs(car, vm)
     vm = vm or vehicle(car)
@@ -163,7 +165,18 @@ def seed_load_transfer(car: Car, vm: Vehicle | None = None) -> dict:
         joint = {"mass": float(m), "cg_above_roll_axis": float(mh / m)}
     except np.linalg.LinAlgError:
         joint = {"mass": math.nan, "cg_above_roll_axis": math.nan}
+    # the full formula (61) (unsprung + geometric + elastic, the model's roll stiffnesses) at
+    # 1 g, and the sprung CoG height each axle's printed value needs with it
+    tb = textbook_turn(car, g, 1e6, vm, p)
+    k_tot = p.roll_stiffness["front"] + p.roll_stiffness["rear"]
+    full, full_h = {}, {}
+    for a in ("front", "rear"):
+        full[a] = tb[f"load_transfer_{a}"]
+        rest = tb[f"load_transfer_{a}_unsprung"] + tb[f"load_transfer_{a}_geometric"]
+        per_m = p.sprung_mass * g * (p.roll_stiffness[a] / k_tot) / p.track[a]
+        full_h[a] = p.roll_axis_height + (printed[a] - rest) / per_m
     return {"printed": printed, "model": model, "cg_above_roll_axis": H, "joint": joint,
+            "full_formula": full, "full_formula_cg_height_needed": full_h,
             "cg_above_roll_axis_needed": h_needed,
             "cg_height_needed": {a: h_needed[a] + p.roll_axis_height for a in h_needed},
             "mass": M, "roll_centre": dict(p.roll_centre), "roll_stiffness_seed": kphi,

@@ -3,7 +3,7 @@
 Scenario files (``scenarios/fs_car.yaml``, schema ``cornering-car-turns/1``)::
 
     schema: cornering-car-turns/1
-    defaults: {car: fs-upct, dt_s: 0.0005, duration_s: 60, continuation_s: 2}
+    defaults: {car: fs-upct, dt_s: 0.0005, duration_s: 60, continuation_s: 4}
     scenarios:
       - {name: fs-r15-0.6g-left, radius_m: 15, lateral_g: 0.6, turn: left}
       - {name: fs-r30-v12, radius_m: 30, speed_mps: 12, turn: right}
@@ -16,7 +16,8 @@ quantity with a tolerance from an error budget (:func:`budget`):
 ``dt``
     the time step's effect: |X(dt) − X(dt/2)| of the two continuations;
 ``spread``
-    the standard error of the settled window's mean (batch means over the continuation at dt);
+    the uncertainty of the window's mean over the continuation at dt: the larger of the batch-means
+    standard error and half the difference of the two halves' means;
 ``solver``
     the solver's residual carried to the quantity: the change one more Newton step makes;
 ``closure``
@@ -80,7 +81,7 @@ class TurnScenario:
     turn: str
     dt: float = 5e-4
     duration: float = 60.0
-    continuation: float = 2.0
+    continuation: float = 4.0
     source: str = ""
     note: str = ""
     error: str = ""
@@ -149,7 +150,7 @@ def load_turn_scenarios(path) -> list[TurnScenario]:
         turn = r.text("turn", "left", choices=("left", "right"))
         dt = r.num("dt_s", 5e-4, positive=True, hi=2e-3)
         duration = r.num("duration_s", 60.0, positive=True, hi=600.0)
-        cont = r.num("continuation_s", 2.0, nonneg=True, hi=60.0)
+        cont = r.num("continuation_s", 4.0, nonneg=True, hi=60.0)
         note = r.text("note", "")
         r.finish(", ".join(KEYS))
         out.append(TurnScenario(name, car, radius, speed, lat, turn, dt, duration, cont,
@@ -201,12 +202,17 @@ class TurnOutcome:
         return self.scenario.name
 
 
-def _batch_se(x, nb: int = 8) -> float:
+def _spread(x, nb: int = 8) -> float:
+    """The uncertainty of a window's mean: the larger of the batch-means standard error (8
+    batches) and half the difference of the two halves' means (which a slow oscillation of a
+    few periods in the window leaves, and batch means, correlated, would miss)."""
     x = np.asarray(x, dtype=float)
     if x.size < 2 * nb:
         return float(np.std(x)) if x.size else math.nan
     m = np.array([b.mean() for b in np.array_split(x, nb)])
-    return float(np.std(m, ddof=1) / math.sqrt(nb))
+    h = x.size // 2
+    return max(float(np.std(m, ddof=1) / math.sqrt(nb)),
+               0.5 * float(abs(x[h:].mean() - x[:h].mean())))
 
 
 def solver_part(car, turn, vm) -> dict:
@@ -254,7 +260,7 @@ def compare_turn(turn, sim_dt, sim_half, solver_parts: dict, closure: dict) -> l
         x = sim_half.state[q]
         a = ref[q]
         parts = {"dt": abs(sim_half.state[q] - sim_dt.state[q]),
-                 "spread": _batch_se(sim_dt.history[q]),
+                 "spread": _spread(sim_dt.history[q]),
                  "solver": solver_parts.get(q, 0.0), "closure": closure.get(q, 0.0)}
         comb = math.sqrt(sum(v * v for v in parts.values()))
         fa, fr = FLOORS[q]
@@ -292,8 +298,13 @@ def run_turn(sc: TurnScenario, progress=None) -> TurnOutcome:
         return out
     out.textbook = textbook_turn(car, turn.lateral_accel, sc.radius, vm)
     cfg = CarSimConfig(dt=sc.dt, duration=sc.duration)
-    sim, extra = simulate_turn(vm, sc.radius, speed, sc.turn, steer_ratio=steer_ratio(car),
-                               config=cfg, continuation=sc.continuation, progress=progress)
+    try:
+        sim, extra = simulate_turn(vm, sc.radius, speed, sc.turn, steer_ratio=steer_ratio(car),
+                                   config=cfg, continuation=sc.continuation, progress=progress)
+    except ValueError as exc:
+        out.reason = str(exc)
+        out.wall_time = time.perf_counter() - t0
+        return out
     out.sim = sim
     if not sim.settled:
         out.reason = f"did not settle: {sim.reason} ({sim.detail}) at t = {sim.time:.1f} s"
