@@ -124,3 +124,11 @@ def test_map_car_cli(tmp_path, capsys):
             "load_transfer_front.png", "load_transfer_rear.png"} <= names
     rows = (out / "car_map.csv").read_text().splitlines()
     assert len(rows) == 5 and "understeer_gradient_deg_per_g" in rows[0]
+
+
+def test_validate_finds_the_turn_files_and_keeps_them_from_the_bikes(capsys):
+    # the default set: scenarios/fs_car.yaml is a car-turn file, not a bike scenario file
+    assert main(["validate", "--only", "no-such-scenario"]) == 2
+    assert main(["validate", "scenarios/fs_car.yaml", "--only", "no-such-scenario"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("no scenario matches") == 2 and "schema" not in err

@@ -24,7 +24,8 @@ provenance: >
   MFeval example tyre property file for an FSAE tyre (FITTYP 61, LONGVL 11.1 m/s, FNOMIN 1000 N,
   UNLOADED_RADIUS 0.26 m, WIDTH 0.1905 m, RIM_RADIUS 0.127 m, INFLPRES = NOMPRES = 85000 Pa,
   VERTICAL_STIFFNESS 200000 N/m), as redistributed in the Open-Grid tyre registry
-  (mfeval-example-fsae.tir). Force coefficients copied unchanged.
+  (mfeval-example-fsae.tir). Force coefficients copied unchanged, but for the three marked in
+  `assumptions`.
 licence: >
   Copyright (c) 2020, Marco Furlan Tassara. All rights reserved. Redistribution and use in source
   and binary forms, with or without modification, are permitted provided that the following

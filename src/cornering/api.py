@@ -825,8 +825,11 @@ def simulate_car(car, radius: float, speed: float | None = None, *,
 
 def format_car_turn(res, car) -> str:
     """``solve --car``'s table."""
+    from .car.textbook import textbook_turn
     from .car.turn_report import format_turn
-    return format_turn(res, _car(car).wheelbase)
+    car = _car(car)
+    tb = textbook_turn(car, res.lateral_accel, res.radius) if res.ok else None
+    return format_turn(res, car.wheelbase, tb)
 
 
 def format_car_comparison(outcome, car) -> str:

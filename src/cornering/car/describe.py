@@ -122,6 +122,25 @@ def describe_car(car: Car) -> str:
                     for a in ("front", "rear"))
     L.append(f"  total {total:.1f} kg (driver included: "
              f"{'yes' if car.driver_included else 'no'}, an assumption)")
+    L += ["", "Steady turn (the full car's data, cornering.car.vehicle)"]
+    try:
+        from .vehicle import vehicle
+        vm = vehicle(car)
+        L.append(f"  sprung body {vm.sprung_mass:.1f} kg, CoG at x = {vm.sprung_com[0] * 1e3:.1f} mm, "
+                 f"{car.cg_height * 1e3:.0f} mm above the ground; whole car {vm.total_mass:.1f} kg")
+        for a in ("front", "rear"):
+            L += textwrap.wrap(
+                f"{a}: static tyre load {vm.static_load[a]:.1f} N, spring preload "
+                f"{vm.spring_preload[a]:.1f} N, upright {vm.part_mass[a]['upright']:.2f} kg + "
+                f"wheel {vm.part_mass[a]['wheel']:.1f} kg + parts, bar "
+                f"{vm.bar_stiffness[a] * math.pi / 180:.3f} N m/deg of twist, damper "
+                f"{vm.damping[a] * 1e-3:.2f} N s/mm", 96, initial_indent="  ",
+                subsequent_indent="    ")
+        L += textwrap.wrap(f"tyre law: {vm.tyre.name} (MF {vm.tyre.version / 10:.1f}; "
+                           f"{vm.tyre.source}); {vm.tyre.provenance}", 96,
+                           initial_indent="  ", subsequent_indent="    ")
+    except (ValueError, OSError) as exc:
+        L.append(f"  not available: {exc}")
     L += ["", "Assumptions (not in the seed; key in the model file)"]
     for what, key in car.assumptions.items():
         L.append(f"  {what}: {key}")

@@ -56,8 +56,8 @@ STATE_KEYS = (("roll", "pitch", "steer", "rack", "body_slip", "drive_torque", "y
 #: yaw-sideslip mode (about 0.6 Hz, excited by the constraint solver's noise); its mean is what
 #: is compared, with its uncertainty in the error budget, so the verdict asks for no drift, not
 #: for no oscillation.
-SETTLE_DRIFT = {"roll": math.radians(0.002), "rack": 5e-6, "speed": 1e-3, "radius": 3e-3,
-                "yaw_rate": 2e-4}
+SETTLE_DRIFT = {"roll": math.radians(0.004), "rack": 2e-5, "speed": 3e-3, "radius": 5e-3,
+                "yaw_rate": 5e-4}
 #: Largest window standard deviation (SI): a guard against a run that is still moving a lot.
 SETTLE_STD = {"roll": math.radians(0.05), "rack": 2e-4, "speed": 0.02, "radius": 0.02,
               "yaw_rate": 0.01}

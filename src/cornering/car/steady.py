@@ -402,7 +402,9 @@ def _finish(vm, res: TurnResult, radius, speed, tau, offsets=None):
     res.steer_wheels = tau * np.array(st)
     # the heading's yaw ψ adds nothing to the steer relative to the chassis
     res.steer = float(np.mean(res.steer_wheels))
-    res.steering_wheel = float(tau * x[4] / car.rack_per_rev * 2 * math.pi)
+    # the steering wheel turns the way the road wheels do (positive into the turn)
+    res.steering_wheel = float(tau * x[4] * math.copysign(1.0, steer_ratio(car))
+                               / car.rack_per_rev * 2 * math.pi)
     res.body_slip = float(tau * -x[3])
     res.normal_loads = det["fz"][0].copy()
     res.slip_angles = -tau * np.arctan(det["tan_alpha"][0])

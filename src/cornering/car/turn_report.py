@@ -33,8 +33,8 @@ def _f(x, nd=3):
     return "nan" if x is None or not math.isfinite(x) else f"{x:.{nd}f}"
 
 
-def format_turn(res, wheelbase: float) -> str:
-    """The solver's turn as a readable table."""
+def format_turn(res, wheelbase: float, textbook: dict | None = None) -> str:
+    """The solver's turn as a readable table (with the seed's formulas beside it, if given)."""
     if not res.ok:
         return res.message
     L = []
@@ -58,6 +58,23 @@ def format_turn(res, wheelbase: float) -> str:
         L.append(f"  {w:<6} {res.normal_loads[i]:8.1f} {res.slip_angles[i] * DEG:9.3f} "
                  f"{res.lateral_forces[i]:8.1f} {res.longitudinal_forces[i]:8.1f} "
                  f"{res.camber[i] * DEG:10.3f} {res.travel[i] * 1e3:10.2f} {res.kappa[i]:9.2e}")
+    if textbook:
+        tb = textbook
+        L.append("  the seed's textbook formulas here, and how far they are from the solver:")
+        for label, a, b, unit, f in (
+                ("load transfer front", tb["load_transfer_front"], lt[0], "N", 1.0),
+                ("load transfer rear", tb["load_transfer_rear"], lt[1], "N", 1.0),
+                ("roll", tb["roll"], res.roll, "deg", DEG),
+                ("steer", tb["steer"], res.steer, "deg", DEG),
+                ("understeer gradient", tb["understeer_gradient"], K, "deg/g", DEG)):
+            rel = f" ({100 * (a - b) / b:+.1f} %)" if b else ""
+            L.append(f"    {label:<20} {a * f:9.3f} {unit:<5} (solver {b * f:9.3f}): "
+                     f"{(a - b) * f:+.3f}{rel}")
+        L.append(f"    load transfer parts front: unsprung {tb['load_transfer_front_unsprung']:.1f}, "
+                 f"geometric {tb['load_transfer_front_geometric']:.1f}, elastic "
+                 f"{tb['load_transfer_front_elastic']:.1f} N; rear: "
+                 f"{tb['load_transfer_rear_unsprung']:.1f}, {tb['load_transfer_rear_geometric']:.1f}, "
+                 f"{tb['load_transfer_rear_elastic']:.1f} N")
     return "\n".join(L)
 
 
@@ -80,10 +97,11 @@ def format_outcome(o, wheelbase: float) -> str:
              f"{sim.config.dt * 1e3:g} ms; continuations of {sc.continuation:g} s at dt and dt/2); "
              f"largest loop-closure gap {gap * 1e6:.1f} um; {o.wall_time:.0f} s wall")
     L.append(f"  {'quantity':<16}{'unit':>6}{'simulation':>13}{'solver':>13}{'error':>11}"
-             f"{'tolerance':>11}  pass  budget (dt, spread, solver, closure)")
+             f"{'tolerance':>11}  pass  budget (dt, spread, solver, closure, held)")
     for c in o.checks:
         label, f, unit = QUANTITIES[c.quantity]
-        parts = ", ".join(f"{c.parts[k] * f:.2g}" for k in ("dt", "spread", "solver", "closure"))
+        parts = ", ".join(f"{c.parts[k] * f:.2g}" for k in ("dt", "spread", "solver", "closure",
+                                                               "held"))
         L.append(f"  {label:<16}{unit:>6}{c.sim * f:13.5g}{c.solver * f:13.5g}"
                  f"{c.error * f:11.3g}{c.tolerance * f:11.3g}  {'ok  ' if c.passed else 'FAIL'}  "
                  f"{parts}")
@@ -263,43 +281,55 @@ def map_rows(m) -> list:
 
 
 def map_figures(car, m, outdir) -> list:
-    """Contour maps of K, roll and both axles' load transfer, with the grip-limit line."""
+    """Contour maps of K, roll and both axles' load transfer, filled up to the grip-limit line
+    (:meth:`cornering.car.maps.CarMap.fine`), with lines of constant lateral acceleration."""
     from pathlib import Path
+
+    from matplotlib.ticker import FixedLocator, MaxNLocator, NullFormatter, ScalarFormatter
 
     from ..common.report import atomic_save_figure
     from .maps import FIELDS
     outdir = Path(outdir)
     paths = []
-    R, V = np.meshgrid(m.radii, m.speeds, indexing="ij")
     lim = np.where(np.isfinite(m.limit_speed), m.limit_speed, np.nan)
     for name, fname in (("understeer_gradient", "understeer_gradient.png"),
                         ("roll", "roll.png"), ("load_transfer_front", "load_transfer_front.png"),
                         ("load_transfer_rear", "load_transfer_rear.png")):
         label, f = FIELDS[name]
-        Z = m.fields[name] * f
+        r_f, v_f, Z = m.fine(name)
+        Z = Z * f
+        R, V = np.meshgrid(r_f, v_f, indexing="ij")
         fig, ax = plt.subplots(figsize=(7.5, 5.5))
         finite = Z[np.isfinite(Z)]
         if finite.size >= 4 and np.ptp(finite) > 0:
-            levels = np.linspace(finite.min(), finite.max(), 13)
-            cs = ax.contourf(R, V, Z, levels=levels, cmap="viridis")
-            ln = ax.contour(R, V, Z, levels=levels[::2], colors="k", linewidths=0.5, alpha=0.6)
-            ax.clabel(ln, fmt="%.3g", fontsize=7)
+            levels = MaxNLocator(nbins=12).tick_values(finite.min(), finite.max())
+            cs = ax.contourf(R, V, Z, levels=levels, cmap="viridis", extend="both")
+            ln = ax.contour(R, V, Z, levels=levels[1::2], colors="k", linewidths=0.5,
+                            alpha=0.6)
+            ax.clabel(ln, fmt="%g", fontsize=7)
             fig.colorbar(cs, ax=ax, label=label)
         ax.plot(m.radii, lim, "r-", lw=2.2, label="grip limit (largest steady speed)")
-        for gg in (0.5, 1.0, 1.5):
-            ax.plot(m.radii, np.sqrt(gg * car.gravity * m.radii), ":", color="0.35", lw=1)
-            k = len(m.radii) - 1
-            v_end = math.sqrt(gg * car.gravity * m.radii[k])
-            if v_end < m.speeds[-1]:
-                ax.text(m.radii[k], v_end, f" {gg:g} g", fontsize=8, color="0.3", va="center")
+        for gg in (0.5, 1.0):
+            vv = np.sqrt(gg * car.gravity * r_f)
+            ax.plot(r_f, vv, ":", color="0.25", lw=1.1)
+            inside = np.nonzero(vv <= m.speeds[-1] * 0.97)[0]
+            if inside.size:
+                k = inside[-1]
+                ax.text(r_f[k], vv[k], f"{gg:g} g ", fontsize=8, color="0.2", ha="right",
+                        va="bottom")
         ax.set_xscale("log")
+        ticks = [t for t in (5, 8, 10, 15, 20, 30, 40, 60, 100, 150, 200, 300)
+                 if m.radii[0] <= t <= m.radii[-1]]
+        ax.xaxis.set_major_locator(FixedLocator(ticks))
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("path radius of the sprung centre of mass [m]")
         ax.set_ylabel("speed [m/s]")
         ax.set_ylim(m.speeds[0], m.speeds[-1])
         ax.set_xlim(m.radii[0], m.radii[-1])
         ax.set_title(f"{car.name}: {label.split(' [')[0]} ({m.turn} turns)", fontsize=11)
         ax.legend(loc="upper left", fontsize=8)
-        ax.grid(alpha=0.25, which="both")
+        ax.grid(alpha=0.25, which="major")
         p = outdir / fname
         atomic_save_figure(fig, p, dpi=110)
         plt.close(fig)

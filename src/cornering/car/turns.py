@@ -23,7 +23,10 @@ quantity with a tolerance from an error budget (:func:`budget`):
 ``closure``
     the multibody's loop-closure gaps carried to the quantity: the solver rerun with every
     corner's tie rod held open by the largest gap measured (both signs), the loop that moves a
-    wheel's toe, the most sensitive.
+    wheel's toe, the most sensitive;
+``held``
+    the operating point the run held: the solver at the window's mean radius and speed against
+    the solver at the target (the driver holds the circle to millimetres, not exactly).
 
 Tolerance = ``COVERAGE`` × √(Σ parts²) + the floor of :data:`FLOORS` (round-off of the two
 implementations' arithmetic, far below any physical effect). The estimate compared is the
@@ -252,7 +255,22 @@ def closure_part(car, turn, vm, gap: float) -> dict:
     return worst
 
 
-def compare_turn(turn, sim_dt, sim_half, solver_parts: dict, closure: dict) -> list:
+def held_part(car, turn, vm, sim) -> dict:
+    """Change of every quantity between the solver's turn at the target (R, V) and at the
+    radius and speed the run held on average (the settled window's means)."""
+    from .steady import solve_turn
+    r, v = sim.state["radius"], sim.state["speed"]
+    if not (math.isfinite(r) and math.isfinite(v)):
+        return {k: math.nan for k in QUANTITIES}
+    t = solve_turn(car, r, v, turn=turn.turn, vm=vm, guess=turn.x)
+    if not t.ok:
+        return {k: math.nan for k in QUANTITIES}
+    a, b = turn.state(), t.state()
+    return {k: abs(b[k] - a[k]) for k in QUANTITIES}
+
+
+def compare_turn(turn, sim_dt, sim_half, solver_parts: dict, closure: dict,
+                 held: dict | None = None) -> list:
     """Checks of the dt/2 continuation's state against the solver's turn, with the budget."""
     ref = turn.state()
     out = []
@@ -261,7 +279,8 @@ def compare_turn(turn, sim_dt, sim_half, solver_parts: dict, closure: dict) -> l
         a = ref[q]
         parts = {"dt": abs(sim_half.state[q] - sim_dt.state[q]),
                  "spread": _spread(sim_dt.history[q]),
-                 "solver": solver_parts.get(q, 0.0), "closure": closure.get(q, 0.0)}
+                 "solver": solver_parts.get(q, 0.0), "closure": closure.get(q, 0.0),
+                 "held": (held or {}).get(q, 0.0)}
         comb = math.sqrt(sum(v * v for v in parts.values()))
         fa, fr = FLOORS[q]
         tol = COVERAGE * comb + fa + fr * abs(a)
@@ -317,7 +336,8 @@ def run_turn(sc: TurnScenario, progress=None) -> TurnOutcome:
         return out
     gap = max(sim.max_gap, out.sim_dt.max_gap, out.sim_half_dt.max_gap)
     out.checks = compare_turn(turn, out.sim_dt, out.sim_half_dt, solver_part(car, turn, vm),
-                              closure_part(car, turn, vm, gap))
+                              closure_part(car, turn, vm, gap),
+                              held_part(car, turn, vm, out.sim_half_dt))
     n_fail = sum(not c.passed for c in out.checks)
     out.reason = (f"settled at {sim.time:.1f} s" if not n_fail
                   else f"settled at {sim.time:.1f} s; {n_fail} quantities outside tolerance")
@@ -340,7 +360,8 @@ def row_columns() -> list:
     """Columns of :func:`outcome_rows` (public units in the names)."""
     return ["scenario", "radius_m", "speed_mps", "lateral_g", "turn", "settled", "reason",
             "quantity", "unit", "sim", "solver", "error", "tolerance", "ratio", "pass",
-            "part_dt", "part_spread", "part_solver", "part_closure", "settle_time_s",
+            "part_dt", "part_spread", "part_solver", "part_closure", "part_held",
+            "settle_time_s",
             "max_closure_gap_um", "wall_time_s"]
 
 
