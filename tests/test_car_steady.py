@@ -1,7 +1,5 @@
 """The car's four-wheel steady-state solver (cornering.car.steady) and the textbook formulas."""
 
-import math
-
 import numpy as np
 import pytest
 
@@ -27,7 +25,8 @@ def test_converges_and_balances(car, left):
     # vertical balance: the four loads carry the whole car
     assert left.normal_loads.sum() == pytest.approx(vm.total_mass * car.gravity, rel=1e-9)
     # a left turn loads the right wheels, rolls the body out and steers left
-    assert left.normal_loads[1] > left.normal_loads[0] and left.normal_loads[3] > left.normal_loads[2]
+    n = left.normal_loads
+    assert n[1] > n[0] and n[3] > n[2]
     assert left.roll > 0 and left.steer > car.wheelbase / 15.0
     assert np.all(left.slip_angles > 0) and np.all(left.lateral_forces > 0)
     # the lateral forces carry the centripetal force (to the tyres' small steer and slip angles)

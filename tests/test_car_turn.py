@@ -2,10 +2,8 @@
 the turn scenarios and the car's CLI (bad input, beyond grip, solve, map)."""
 
 import ast
-import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from cornering.car.driver import DriverGains, DriverState, DriverTarget, drive

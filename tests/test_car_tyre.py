@@ -69,7 +69,8 @@ def test_combined_slip_weights_closed_form(p):
     kappa, ta, fz = 0.05, 0.1, 1000.0
     fx0, fy0 = pure_forces(p, kappa, ta, 0.0, fz)
     fx, fy = forces(p, kappa, ta, 0.0, fz)
-    # G_xa = cos(RCX1 atan(RBX1 cos(atan(RBX2 k)) a)): 10 cos(atan 0.6) = 8.5749, cos(0.9 atan 0.85749)
+    # G_xa = cos(RCX1 atan(RBX1 cos(atan(RBX2 k)) a)): 10 cos(atan 0.6) = 8.5749,
+    # cos(0.9 atan 0.85749)
     bxa = 10.0 / math.sqrt(1.36)
     assert fx / fx0 == pytest.approx(math.cos(0.9 * math.atan(bxa * 0.1)), rel=1e-12)
     assert fx / fx0 == pytest.approx(0.803321, abs=1e-6)
@@ -84,7 +85,8 @@ def test_zero_cases_and_symmetry(p):
     assert forces(p, 0.1, 0.1, 0.05, 0.0) == (0.0, 0.0)
     assert forces(p, 0.1, 0.1, 0.05, -50.0) == (0.0, 0.0)
     rng = np.random.default_rng(1)
-    k, a, g = rng.uniform(-0.3, 0.3, 200), rng.uniform(-0.4, 0.4, 200), rng.uniform(-.1, .1, 200)
+    k, a = rng.uniform(-0.3, 0.3, 200), rng.uniform(-0.4, 0.4, 200)
+    g = rng.uniform(-0.1, 0.1, 200)
     fz = rng.uniform(100, 2000, 200)
     fx1, fy1 = forces(p, k, a, g, fz)
     fx2, fy2 = forces(p, -k, -a, -g, fz)

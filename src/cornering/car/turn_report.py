@@ -70,11 +70,11 @@ def format_turn(res, wheelbase: float, textbook: dict | None = None) -> str:
             rel = f" ({100 * (a - b) / b:+.1f} %)" if b else ""
             L.append(f"    {label:<20} {a * f:9.3f} {unit:<5} (solver {b * f:9.3f}): "
                      f"{(a - b) * f:+.3f}{rel}")
-        L.append(f"    load transfer parts front: unsprung {tb['load_transfer_front_unsprung']:.1f}, "
-                 f"geometric {tb['load_transfer_front_geometric']:.1f}, elastic "
-                 f"{tb['load_transfer_front_elastic']:.1f} N; rear: "
-                 f"{tb['load_transfer_rear_unsprung']:.1f}, {tb['load_transfer_rear_geometric']:.1f}, "
-                 f"{tb['load_transfer_rear_elastic']:.1f} N")
+        p = {a: [tb[f"load_transfer_{a}_{k}"] for k in ("unsprung", "geometric", "elastic")]
+             for a in ("front", "rear")}
+        L.append("    load transfer parts (unsprung, geometric, elastic): front "
+                 + ", ".join(f"{v:.1f}" for v in p["front"]) + " N; rear "
+                 + ", ".join(f"{v:.1f}" for v in p["rear"]) + " N")
     return "\n".join(L)
 
 
@@ -272,7 +272,8 @@ def map_rows(m) -> list:
             if not math.isfinite(m.fields["roll"][i, j]):
                 continue
             rows.append({"radius_m": R, "speed_mps": V, "lateral_g": m.fields["lateral_g"][i, j],
-                         "understeer_gradient_deg_per_g": m.fields["understeer_gradient"][i, j] * DEG,
+                         "understeer_gradient_deg_per_g":
+                             m.fields["understeer_gradient"][i, j] * DEG,
                          "roll_deg": m.fields["roll"][i, j] * DEG,
                          "load_transfer_front_N": m.fields["load_transfer_front"][i, j],
                          "load_transfer_rear_N": m.fields["load_transfer_rear"][i, j],
@@ -351,9 +352,9 @@ def summary_markdown(outcomes, wheelbase: float, total_s: float | None = None) -
         worst = max(o.checks, key=lambda c: c.ratio) if o.checks else None
         L.append(f"| {o.name} | {o.turn.lateral_accel_g:.2f} |" if o.turn is not None else
                  f"| {o.name} | - |")
+        closest = (QUANTITIES[worst.quantity][0] + f" ({worst.ratio:.2f})") if worst else "-"
         L[-1] += (f" {'PASS' if o.passed else 'FAIL: ' + o.reason} | "
-                  f"{_f(o.sim.time, 1) if o.sim is not None else '-'} | "
-                  f"{(QUANTITIES[worst.quantity][0] + f' ({worst.ratio:.2f})') if worst else '-'} |")
+                  f"{_f(o.sim.time, 1) if o.sim is not None else '-'} | {closest} |")
     L.append("")
     L.append("## Worst error of each quantity")
     L.append("")

@@ -106,7 +106,7 @@ class Vehicle:
 
     @property
     def gravity(self) -> float:
-        """g [m/s²]."""
+        """The gravity g [m/s²]."""
         return self.car.gravity
 
     @property
