@@ -787,9 +787,15 @@ def solve_car(car, radius: float, speed: float | None = None, *,
     """
     from .car.steady import max_speed, solve_turn
     car = _car(car)
-    res = solve_turn(car, radius, speed, lateral_accel=lateral_accel, turn=turn)
+    res = solve_turn(car, radius, speed, lateral_accel=lateral_accel, turn=turn,
+                     continuation=not limit)
     if not res.ok and limit:
         v, t = max_speed(car, radius, turn)
+        if t is not None and res.speed <= v:
+            # Newton from the design pose missed a turn that exists: continue from the limit's
+            res = solve_turn(car, radius, res.speed, turn=turn, guess=t)
+            if res.ok:
+                return res
         if t is not None and res.speed > v:
             res.message = (f"no steady turn at R = {radius:g} m, V = {res.speed:.3g} m/s "
                            f"({res.lateral_accel_g:.2f} g): beyond the tyres' grip; the "

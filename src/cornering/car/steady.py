@@ -424,7 +424,7 @@ def _finish(vm, res: TurnResult, radius, speed, tau, offsets=None):
 def solve_turn(car: Car, radius: float, speed: float | None = None, *,
                lateral_accel: float | None = None, turn: str = "left",
                vm: Vehicle | None = None, guess=None, offsets=None,
-               max_iter: int = MAX_ITER) -> TurnResult:
+               max_iter: int = MAX_ITER, continuation: bool = True) -> TurnResult:
     """The steady turn of ``car`` at radius ``radius`` [m] and speed [m/s] (or V²/R [m/s²]).
 
     Parameters
@@ -444,6 +444,8 @@ def solve_turn(car: Car, radius: float, speed: float | None = None, *,
         :mod:`cornering.car.kinematics`): how a multibody's closure gaps move the turn.
     max_iter : int
         Newton iterations allowed (a turn continued from a near one needs 3 to 5).
+    continuation : bool
+        Without a guess, when Newton from the design pose fails, continue from slower turns.
 
     Returns
     -------
@@ -472,7 +474,7 @@ def solve_turn(car: Car, radius: float, speed: float | None = None, *,
             x0[[1, 3, 4]] *= -1.0
             x0[[5, 6, 7, 8, 9, 10, 11, 12]] = x0[[6, 5, 8, 7, 10, 9, 12, 11]]
     x, err, it, ok = _newton(vm, x0, radius, speed, tau, offsets=offsets, max_iter=max_iter)
-    if not ok and guess is None:
+    if not ok and guess is None and continuation:
         # continuation in speed from a slow turn
         steps = 6
         xs = _guess(vm, radius, speed, tau)
