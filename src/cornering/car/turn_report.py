@@ -241,6 +241,8 @@ def textbook_figure(car, outcomes, path, radii=(15.0, 30.0), g_max: float = 1.45
                 ax.plot(o.turn.lateral_accel_g, v, "o", mfc="none", mec=col, mew=1.5, ms=7,
                         label=None)
     for ax, (key, label, f) in zip(axes.flat, panels):
+        if key != "steer" and len(radii) > 1:
+            ax.set_title("(the radii's curves coincide)", fontsize=8, color="0.35")
         ax.set_xlabel("lateral acceleration [g]")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
@@ -286,6 +288,7 @@ def map_figures(car, m, outdir) -> list:
     (:meth:`cornering.car.maps.CarMap.fine`), with lines of constant lateral acceleration."""
     from pathlib import Path
 
+    from matplotlib.colors import BoundaryNorm
     from matplotlib.ticker import FixedLocator, MaxNLocator, NullFormatter, ScalarFormatter
 
     from ..common.report import atomic_save_figure
@@ -303,8 +306,15 @@ def map_figures(car, m, outdir) -> list:
         fig, ax = plt.subplots(figsize=(7.5, 5.5))
         finite = Z[np.isfinite(Z)]
         if finite.size >= 4 and np.ptp(finite) > 0:
-            levels = MaxNLocator(nbins=12).tick_values(finite.min(), finite.max())
-            cs = ax.contourf(R, V, Z, levels=levels, cmap="viridis", extend="both")
+            norm = None
+            if name == "understeer_gradient":
+                # K rises steeply at the limit: levels at its quantiles, so that the broad
+                # plateau below shows its structure too
+                levels = np.unique(np.round(np.quantile(finite, np.linspace(0, 1, 14)), 3))
+                norm = BoundaryNorm(levels, 256)
+            else:
+                levels = MaxNLocator(nbins=12).tick_values(finite.min(), finite.max())
+            cs = ax.contourf(R, V, Z, levels=levels, cmap="viridis", extend="both", norm=norm)
             ln = ax.contour(R, V, Z, levels=levels[1::2], colors="k", linewidths=0.5,
                             alpha=0.6)
             ax.clabel(ln, fmt="%g", fontsize=7)
