@@ -808,7 +808,7 @@ def solve_car(car, radius: float, speed: float | None = None, *,
 
 def simulate_car(car, radius: float, speed: float | None = None, *,
                  lateral_accel: float | None = None, turn: str = "left", dt: float = 5e-4,
-                 duration: float = 60.0, continuation: float = 2.0, progress=None):
+                 duration: float = 60.0, continuation: float = 4.0, progress=None):
     """The car's turn in pybullet, settled, against the solver (``simulate --car``).
 
     Solves the turn, runs the multibody with the driver until it settles, then two
@@ -823,7 +823,13 @@ def simulate_car(car, radius: float, speed: float | None = None, *,
         if lateral_accel is None:
             raise ValueError("give speed or lateral_accel")
         speed = math.sqrt(lateral_accel * radius)
-    sc = TurnScenario(name="cli", car=car.source, radius=float(radius), speed=float(speed),
+    from .car.model import resolve_car
+    try:
+        name = car.key if Path(resolve_car(car.key)).resolve() == Path(car.source).resolve() \
+            else car.source
+    except KeyError:
+        name = car.source
+    sc = TurnScenario(name="cli", car=name, radius=float(radius), speed=float(speed),
                       lateral_g=None, turn=turn, dt=dt, duration=duration,
                       continuation=continuation)
     return run_turn(sc, progress=progress)
