@@ -124,6 +124,7 @@ class CarSimResult:
     radius: float
     speed: float
     turn: str
+    tie_rod_offsets: np.ndarray = None   #: mean over the window's samples (FL..RR) [m]
 
 
 @contextlib.contextmanager
@@ -499,6 +500,25 @@ class CarSimulation:
             worst = max(worst, float(np.linalg.norm(pa - pb_)))
         return worst
 
+    def tie_rod_offsets(self) -> np.ndarray:
+        """Each corner's tie-rod loop held open now [m] (FL, FR, RL, RR): the upright's copy of
+        the outer ball joint minus the tie rod's, along the rod (the constraint solver's row 6)."""
+        c, lay = self.client, self.layout
+        out = np.zeros(4)
+        for i, (axle, side) in enumerate(CORNERS):
+            cl = next(x for x in lay.closures if x.name == f"tie_rod_{axle}_{side}")
+            ia, ib = self.index[cl.link_a], self.index[cl.link_b]
+            sa, sb = c.getLinkStates(self.body, [ia, ib], computeForwardKinematics=1)
+            Ra = np.array(c.getMatrixFromQuaternion(sa[1])).reshape(3, 3)
+            Rb = np.array(c.getMatrixFromQuaternion(sb[1])).reshape(3, 3)
+            w = np.array(cl.where)
+            pa = np.array(sa[0]) + Ra @ (w - lay.coms[cl.link_a])
+            pb = np.array(sb[0]) + Rb @ (w - lay.coms[cl.link_b])
+            inner = np.array(sa[0]) + Ra @ (lay.frames[cl.link_a] - lay.coms[cl.link_a])
+            e = (pa - inner) / np.linalg.norm(pa - inner)
+            out[i] = float((pb - pa) @ e)
+        return out
+
     def save(self):
         """A snapshot of the physics and the driver (for continuations)."""
         return (self.client.saveState(), self.driver_state, self.rack_cmd, self.torque, self.t,
@@ -525,6 +545,7 @@ class CarSimulation:
         next_check = t_start + cfg.min_time
         reason, detail, settled = "time limit", "", False
         max_gap = 0.0
+        tro = []
         k = 0
         while self.t < t_end - 0.5 * cfg.dt:
             meas = self.step()
@@ -534,6 +555,8 @@ class CarSimulation:
             s = self.sample(meas)
             for key in hist:
                 hist[key].append(s[key])
+            if k % (25 * cfg.sample_every) == 0:
+                tro.append((self.t, self.tie_rod_offsets()))
             if not all(math.isfinite(s[q]) for q in ("roll", "speed", "radius")):
                 reason, detail = "diverged", "a state became non-finite (NaN or infinity)"
                 break
@@ -567,10 +590,13 @@ class CarSimulation:
         state = {q: float(np.mean(arr[q][-n:])) if n else math.nan for q in STATE_KEYS}
         std = {q: float(np.std(arr[q][-n:])) if n else math.nan for q in STATE_KEYS}
         max_gap = max(max_gap, self.gaps())
+        t_win = self.t - cfg.window
+        win = [o for t, o in tro if t >= t_win] or [self.tie_rod_offsets()]
         return CarSimResult(settled=settled, reason=reason, detail=detail, time=self.t,
                             state=state, std=std, history=arr, max_gap=max_gap,
                             steps=self.steps, wall_time=time.perf_counter() - t0w, config=cfg,
-                            radius=self.radius, speed=self.speed, turn=self.turn)
+                            radius=self.radius, speed=self.speed, turn=self.turn,
+                            tie_rod_offsets=np.mean(win, axis=0))
 
     def _settled(self, hist, n_win):
         if len(hist["t"]) < n_win:

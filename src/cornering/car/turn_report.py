@@ -204,7 +204,7 @@ def textbook_figure(car, outcomes, path, radii=(15.0, 30.0), g_max: float = 1.45
     vm = vehicle(car)
     inp = textbook_inputs(car, vm)
     L = car.wheelbase
-    gs = np.linspace(0.05, g_max, 16)
+    gs = np.unique(np.concatenate([np.linspace(0.05, 1.2, 12), np.linspace(1.2, g_max, 12)]))
     fig, axes = plt.subplots(2, 2, figsize=(10.5, 7.5))
     colours = ("#1f5fa8", "#d4661c", "#2a9d5c")
     panels = (("load_transfer_front", "front lateral load transfer [N]", 1.0),

@@ -21,9 +21,10 @@ quantity with a tolerance from an error budget (:func:`budget`):
 ``solver``
     the solver's residual carried to the quantity: the change one more Newton step makes;
 ``closure``
-    the multibody's loop-closure gaps carried to the quantity: the solver rerun with every
-    corner's tie rod held open by the largest gap measured (both signs), the loop that moves a
-    wheel's toe, the most sensitive;
+    the multibody's loop-closure gaps carried to the quantity: the solver rerun with each
+    corner's tie rod held open by the signed opening the multibody's compared run held on
+    average (the loop that moves a wheel's toe, the most sensitive; the ball joints' gaps,
+    of the same size, move camber by about 1e-4° and are not carried);
 ``held``
     the operating point the run held: the solver at the window's mean radius and speed against
     the solver at the target (the driver holds the circle to millimetres, not exactly).
@@ -235,24 +236,25 @@ def solver_part(car, turn, vm) -> dict:
     return {k: abs(b[k] - a[k]) for k in QUANTITIES}
 
 
-def closure_part(car, turn, vm, gap: float) -> dict:
-    """Change of every quantity with each corner's tie rod held open by ``gap`` [m] (worst sign)."""
+def closure_part(car, turn, vm, tie_rod_offsets) -> dict:
+    """Change of every quantity with each corner's tie rod held open as the run held it.
+
+    ``tie_rod_offsets`` (FL, FR, RL, RR) [m] are the multibody's signed tie-rod loop openings,
+    averaged over its window (:meth:`cornering.car.simulation.CarSimulation.tie_rod_offsets`);
+    the solver is rerun with its tie-rod constraints offset by them.
+    """
     from .steady import solve_turn
     a = turn.state()
-    worst = {k: 0.0 for k in QUANTITIES}
-    if not gap > 0:
-        return worst
-    for sgn in (1.0, -1.0):
-        off = np.zeros((4, 10))
-        off[:, 6] = sgn * gap
-        t = solve_turn(car, turn.radius, turn.speed, turn=turn.turn, vm=vm, guess=turn.x,
-                       offsets=off)
-        if not t.ok:
-            return {k: math.nan for k in QUANTITIES}
-        b = t.state()
-        for k in QUANTITIES:
-            worst[k] = max(worst[k], abs(b[k] - a[k]))
-    return worst
+    off = np.zeros((4, 10))
+    off[:, 6] = np.asarray(tie_rod_offsets, dtype=float)
+    if not np.any(off):
+        return {k: 0.0 for k in QUANTITIES}
+    t = solve_turn(car, turn.radius, turn.speed, turn=turn.turn, vm=vm, guess=turn.x,
+                   offsets=off)
+    if not t.ok:
+        return {k: math.nan for k in QUANTITIES}
+    b = t.state()
+    return {k: abs(b[k] - a[k]) for k in QUANTITIES}
 
 
 def held_part(car, turn, vm, sim) -> dict:
@@ -334,9 +336,8 @@ def run_turn(sc: TurnScenario, progress=None) -> TurnOutcome:
         out.reason = "settled, but no continuation ran (continuation_s is 0): nothing compared"
         out.wall_time = time.perf_counter() - t0
         return out
-    gap = max(sim.max_gap, out.sim_dt.max_gap, out.sim_half_dt.max_gap)
     out.checks = compare_turn(turn, out.sim_dt, out.sim_half_dt, solver_part(car, turn, vm),
-                              closure_part(car, turn, vm, gap),
+                              closure_part(car, turn, vm, out.sim_half_dt.tie_rod_offsets),
                               held_part(car, turn, vm, out.sim_half_dt))
     n_fail = sum(not c.passed for c in out.checks)
     out.reason = (f"settled at {sim.time:.1f} s" if not n_fail
