@@ -76,8 +76,17 @@ def scenarios_dir() -> Path:
 
 
 def scenario_files() -> list[Path]:
-    """Scenario files in ``scenarios/``."""
-    return sorted(scenarios_dir().glob("*.yaml"))
+    """Scenario files in ``scenarios/`` (the car's own schemas, ``cornering-car-*``, excluded:
+    :mod:`cornering.car.turns` runs them)."""
+    out = []
+    for p in sorted(scenarios_dir().glob("*.yaml")):
+        try:
+            schema = read_yaml(p).get("schema")
+        except (ModelError, OSError, AttributeError):
+            schema = None                 # the loader reports what is wrong with it
+        if not (isinstance(schema, str) and schema.startswith("cornering-car-")):
+            out.append(p)
+    return out
 
 
 def _invalid(name: str, source: Path, error: str) -> Scenario:
