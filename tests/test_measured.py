@@ -131,3 +131,45 @@ def test_cli_reads_a_bicycleparameters_file():
                            "--json"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert '"converged": true' in proc.stdout
+
+
+def _canonical_eigenvalues(p: dict, v: float) -> np.ndarray:
+    """Roots of det(M s² + v C1 s + g K0 + v² K2) = 0, the linear theory's four."""
+    m, c1, k0, k2 = canonical_matrices(p)
+    a = np.block([[np.zeros((2, 2)), np.eye(2)],
+                  [-np.linalg.solve(m, p["g"] * k0 + v * v * k2), -np.linalg.solve(m, v * c1)]])
+    return np.linalg.eigvals(a)
+
+
+@pytest.mark.parametrize("key", MEASURED)
+def test_measured_bicycle_straight_running_modes(key):
+    """Upright straight running on ideal tyres: the dynamic model's roll-and-steer eigenvalues
+    are the canonical matrices' at 0.5-10 m/s (measured: within 1.4e-12 relative over the ten;
+    1e-9 asserted), its weave changes sign at the linear theory's weave speed, and the modes'
+    names hold at 5 m/s."""
+    from cornering.bike import modes as md
+    from cornering.bike.dynamics import DynamicModel, Road
+    bike = load_bike(key)
+    p = bike.benchmark_parameters
+    model = DynamicModel.from_bike(bike)
+    speeds = np.array([0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0])
+    worst = 0.0
+    for v, op in zip(speeds, md.straight_running_batch(model, speeds)):
+        a, *_ = md.linearise(model, op.z[None], op.u[None], math.inf, 1.0, Road(), op.pitch,
+                             path=False)
+        ev = np.linalg.eigvals(a[0])
+        zero = np.argmin(np.abs(ev))
+        assert abs(ev[zero]) < 1e-10                       # the speed mode
+        ev = np.delete(ev, zero)
+        for r in _canonical_eigenvalues(p, v):
+            got = ev[np.argmin(np.abs(ev - r))]
+            worst = max(worst, abs(got - r) / max(abs(r), 1e-3))
+    assert worst < 1e-9
+    weave = critical_speeds(p)["weave"]
+    below = md.stability(bike, math.inf, weave * (1 - 1e-6)).mode("weave").real
+    above = md.stability(bike, math.inf, weave * (1 + 1e-6)).mode("weave").real
+    assert below > 0 > above
+    ref = _canonical_eigenvalues(p, 5.0)
+    named = md.stability(bike, math.inf, 5.0).mode("weave").eigenvalue
+    assert min(abs(named - r) for r in ref) < 1e-9 * abs(named)
+    assert abs(named.imag) > 0
