@@ -12,6 +12,9 @@ Usage::
     python benchmarks/bench.py --cli      # only the command line's start-up
     python benchmarks/bench.py --settle   # the settle test over the cross-validation set
     python benchmarks/bench.py --envelope 200   # pass rates of 200 random turns per bike
+    python benchmarks/bench.py --overall  # the whole set and one scenario against the commit
+                                          # issue 17 was filed at (benchmarks/overall.py)
+    python benchmarks/bench.py --sim --settle --overall   # every issue-17 target in one run
 
 Machines here are noisy: every figure is the median of several repeats, and the headline numbers
 are ratios against a baseline timed in the same process.
@@ -547,6 +550,9 @@ def main():
     ap.add_argument("--envelope", type=int, default=0, metavar="N",
                     help="pass rates of N random turns per seed motorcycle")
     ap.add_argument("--jobs", type=int, default=2, help="processes of --settle and --envelope")
+    ap.add_argument("--overall", action="store_true",
+                    help="also the time to a verdict against a baseline commit "
+                    "(benchmarks/overall.py)")
     a = ap.parse_args()
     np.seterr(all="ignore")
     if a.crossval:
@@ -570,6 +576,12 @@ def main():
         bench_settle(a.jobs)
     if a.envelope:
         bench_envelope(a.envelope, jobs=a.jobs)
+    if a.overall:
+        import runpy
+        import sys
+        from pathlib import Path
+        sys.argv = [sys.argv[0]]
+        runpy.run_path(str(Path(__file__).with_name("overall.py")), run_name="__main__")
 
 
 if __name__ == "__main__":

@@ -1335,13 +1335,12 @@ def write_car_maps(car, outdir, radii=None, speeds=None, turn: str = "left",
     m = compute_car_map(car, radii, speeds, turn, progress=progress)
     out = Path(outdir)
     with outputs:
-        prov = ["car", "turn", "cornering_version", "git_commit"]
-        write_csv(out / "car_map.csv", stamped(map_rows(m), {"car": car.key, "turn": turn}),
-                  MAP_COLUMNS + prov)
+        opts = {"car": car.key, "turn": turn}
+        write_csv(out / "car_map.csv", map_rows(m), MAP_COLUMNS, options=opts)
         lim = [{"radius_m": r, "max_speed_mps": v, "max_lateral_g": v * v / r / car.gravity}
                for r, v in zip(m.radii, m.limit_speed)]
-        write_csv(out / "grip_limit.csv", stamped(lim, {"car": car.key, "turn": turn}),
-                  ["radius_m", "max_speed_mps", "max_lateral_g"] + prov)
+        write_csv(out / "grip_limit.csv", lim, ["radius_m", "max_speed_mps", "max_lateral_g"],
+                  options=opts)
         map_figures(car, m, out)
     return outputs.written
 

@@ -48,12 +48,14 @@ The loops, from the outside in:
    scales with ``V²``. With the fixed 0.3 s the Yamaha at 15 m / 3.5 m/s kept a 0.6 Hz roll
    oscillation of ±0.8° (exponent 0.5: still ±0.8°; 0.75 and 1: settled in 30 s); at 30 m/s a
    fixed 0.6 s made every bike at R = 120 m slower or unstable (measured).
-   Between about ``Fr = 1.5`` and ``K2_BAND_FROUDE = 4.5`` ``k2`` is also at least
+   Between about ``Fr = 1.5`` and ``K2_BAND_FROUDE = 6`` ``k2`` is also at least
    ``K2_S·sqrt(K2_BAND_FROUDE/Fr)``: there, at 5.4–8 m/s, the Yamaha and the Choinori kept a
    0.3 Hz roll-and-radius oscillation growing on 18 of 364 random turns (their weave is
-   lightly damped, decaying at 0.3 s⁻¹ hands-free at 6 m/s); with the band, 5 of 6 of those
-   turns settled, and the cross-validation set settled as fast (a band to ``Fr = 6`` settled
-   all 6 but slowed the bicycles' scenarios; measured).
+   lightly damped, decaying at 0.3 s⁻¹ hands-free at 6 m/s). A band to ``Fr = 4.5`` left 5 of
+   the 189 in-data Yamaha turns of the 200-turn envelope (seed 0) unsettled (97.4 %); to
+   ``Fr = 6`` 1 (99.5 %; the other bikes 100 % either way), at a cost on the bicycles of the
+   cross-validation set, whose settling moved by −0.1 to +4.0 s (median over the set 8.89 →
+   9.54 s; the motorcycles' scenarios unchanged; measured).
    **No roll integral** (``k3 = 0``; the findings used 0.5 s⁻¹): the path integral already
    removes every steady error (it finds the roll target that holds the radius, whatever steady
    roll-error offset ``(δ − p/R)/k1`` the steer needs), and the second integrator in cascade
@@ -135,7 +137,7 @@ K2_S = 0.3
 K2_LOW_EXPONENT = 1.0
 #: Froude number below which k2 is at least K2_S·sqrt(K2_BAND_FROUDE/Fr) (see the module
 #: docstring; 0: off).
-K2_BAND_FROUDE = 4.5
+K2_BAND_FROUDE = 6.0
 #: Roll-error integral gain [1/s]: 0, no roll integral (the path integral alone removes the
 #: steady errors; see the module docstring for what the findings' 0.5 s⁻¹ did).
 K3_PER_S = 0.0
