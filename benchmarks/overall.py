@@ -11,7 +11,8 @@ alternate (baseline, today, baseline, today, ...) so that the machine's load fal
 alike. Two figures, each as a ratio of today's against the baseline's:
 
 * the whole set with ``--jobs 2`` (wall time);
-* the mean cost of one scenario on one core (``--jobs 1``: the set's wall time over its size).
+* the mean cost of one scenario on one core (``--jobs 1``: the set's wall time over its size);
+* the median simulated time to the settled verdict over the set (issue 17, target 1).
 
 From the one-core figure it prints the 10,000-turn sweep estimate on one 2-core machine and on a
 cluster of single-threaded workers (a sweep's work items are independent; Dask's own cost per
@@ -47,8 +48,11 @@ def export(rev: str, into: Path) -> Path:
     return root
 
 
-def run_set(src: Path, files: list[Path], jobs: int, csv_path: Path) -> tuple[float, int, int]:
-    """Wall time of ``validate FILES --jobs J`` with ``src`` on the path; (wall, n, passed)."""
+def run_set(src: Path, files: list[Path], jobs: int, csv_path: Path):
+    """``validate FILES --jobs J`` with ``src`` on the path: (wall [s], n, passed, settle times).
+
+    The settle times [s] are the settling runs' simulated time to the settled verdict.
+    """
     env = dict(os.environ, PYTHONPATH=str(src), OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "cornering.cli", "validate", *map(str, files), "--jobs",
            str(jobs), "--csv", str(csv_path), "--quiet"]
@@ -61,7 +65,8 @@ def run_set(src: Path, files: list[Path], jobs: int, csv_path: Path) -> tuple[fl
     with open(csv_path, newline="") as f:
         rows = [r for r in csv.DictReader(f) if not r.get("scenario", "").startswith("#")]
     passed = sum(str(r.get("all_pass", "")).lower() in ("true", "1") for r in rows)
-    return wall, len(rows), passed
+    settle = [float(r["settle_time_s"]) for r in rows if r.get("settle_time_s") not in ("", None)]
+    return wall, len(rows), passed, settle
 
 
 def main() -> None:
@@ -75,11 +80,14 @@ def main() -> None:
         files = sorted((base / "scenarios").glob("*.yaml"))
         codes = {"baseline": base / "src", "today": ROOT / "src"}
         res = {(k, j): [] for k in codes for j in (2, 1)}
+        settles = {}
         for rep in range(a.repeat):
             for jobs in (2, 1):
                 for k, src in codes.items():
-                    wall, n, ok = run_set(src, files, jobs, tmp / f"{k}-{jobs}-{rep}.csv")
+                    wall, n, ok, settle = run_set(src, files, jobs,
+                                                  tmp / f"{k}-{jobs}-{rep}.csv")
                     res[(k, jobs)].append((wall, n, ok))
+                    settles[k] = settle
                     print(f"{k:8s} --jobs {jobs}: {n} scenarios, {ok} pass, {wall:.1f} s wall",
                           flush=True)
     med = {key: statistics.median(w for w, _, _ in v) for key, v in res.items()}
@@ -90,6 +98,9 @@ def main() -> None:
     per = {k: med[(k, 1)] / n for k in codes}
     print(f"  one scenario on one core: {per['baseline']:.3f} s -> {per['today']:.3f} s: "
           f"{per['today'] / per['baseline']:.2f}x (target 0.25 s)")
+    st = {k: statistics.median(v) for k, v in settles.items()}
+    print(f"  median simulated time to settle: {st['baseline']:.2f} s -> {st['today']:.2f} s: "
+          f"{st['today'] / st['baseline']:.2f}x (target 0.50x)")
     for k in codes:
         t = 10000 * per[k]
         print(f"  10,000 turns ({k}): {t / 3600 / 2:.2f} h on one 2-core machine, "
