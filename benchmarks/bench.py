@@ -445,23 +445,28 @@ def _long_run(sc, duration, before=False):
     import cornering.api as api
     import cornering.bike.controller as controller
     import cornering.bike.simulation as simulation
-    simulation.LEARN_LEAN = not before
-    controller.PATH_BANDWIDTH_PER_YAW_RATE = 0.8 if before else 0.6
-    controller.K2_BAND_FROUDE = 0.0 if before else 4.5
-    from cornering.bike.params import physical
-    from cornering.bike.simulation import TYRE_STIFFNESS
-    from cornering.common.compare import solver_state
-    from cornering.common.settle import SettleThresholds
-    bike = physical(api.prepare(sc.bike, sc.turn, sc.posture, list(sc.hub_motors), sc.tyre,
-                                sc.rolling_resistance))
-    sol = api.solve(bike, sc.radius, speed=sc.speed, roll=sc.roll, turn=sc.turn,
-                    bank_deg=math.degrees(sc.bank), tyre_stiffness=TYRE_STIFFNESS)
-    run = api.simulate(bike, sc.radius, sol.speed, turn=sc.turn, dt=sc.dt, duration=duration,
-                       init=sc.init, bank_deg=math.degrees(sc.bank),
-                       separate_rider=bike.rider is not None and not sc.posture.neutral,
-                       thresholds=SettleThresholds(yaw_consistency_rel=-1.0))   # never settles
-    simulation.LEARN_LEAN, controller.PATH_BANDWIDTH_PER_YAW_RATE = True, 0.6
-    controller.K2_BAND_FROUDE = 4.5
+    now = (simulation.LEARN_LEAN, controller.PATH_BANDWIDTH_PER_YAW_RATE,
+           controller.K2_BAND_FROUDE)
+    if before:
+        simulation.LEARN_LEAN = False
+        controller.PATH_BANDWIDTH_PER_YAW_RATE = 0.8
+        controller.K2_BAND_FROUDE = 0.0
+    try:
+        from cornering.bike.params import physical
+        from cornering.bike.simulation import TYRE_STIFFNESS
+        from cornering.common.compare import solver_state
+        from cornering.common.settle import SettleThresholds
+        bike = physical(api.prepare(sc.bike, sc.turn, sc.posture, list(sc.hub_motors), sc.tyre,
+                                    sc.rolling_resistance))
+        sol = api.solve(bike, sc.radius, speed=sc.speed, roll=sc.roll, turn=sc.turn,
+                        bank_deg=math.degrees(sc.bank), tyre_stiffness=TYRE_STIFFNESS)
+        run = api.simulate(bike, sc.radius, sol.speed, turn=sc.turn, dt=sc.dt, duration=duration,
+                           init=sc.init, bank_deg=math.degrees(sc.bank),
+                           separate_rider=bike.rider is not None and not sc.posture.neutral,
+                           thresholds=SettleThresholds(yaw_consistency_rel=-1.0))   # never settles
+    finally:
+        (simulation.LEARN_LEAN, controller.PATH_BANDWIDTH_PER_YAW_RATE,
+         controller.K2_BAND_FROUDE) = now
     return sc.name, sol.radius, sol.speed, solver_state(sol), run.history, before
 
 
