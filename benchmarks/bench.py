@@ -446,11 +446,11 @@ def _long_run(sc, duration, before=False):
     import cornering.bike.controller as controller
     import cornering.bike.simulation as simulation
     now = (simulation.LEARN_LEAN, controller.PATH_BANDWIDTH_PER_YAW_RATE,
-           controller.K2_BAND_FROUDE)
+           controller.K2_BAND_FROUDE, controller.K2_BAND_FROUDE_WIDE)
     if before:
         simulation.LEARN_LEAN = False
         controller.PATH_BANDWIDTH_PER_YAW_RATE = 0.8
-        controller.K2_BAND_FROUDE = 0.0
+        controller.K2_BAND_FROUDE = controller.K2_BAND_FROUDE_WIDE = 0.0
     try:
         from cornering.bike.params import physical
         from cornering.bike.simulation import TYRE_STIFFNESS
@@ -466,7 +466,7 @@ def _long_run(sc, duration, before=False):
                            thresholds=SettleThresholds(yaw_consistency_rel=-1.0))   # never settles
     finally:
         (simulation.LEARN_LEAN, controller.PATH_BANDWIDTH_PER_YAW_RATE,
-         controller.K2_BAND_FROUDE) = now
+         controller.K2_BAND_FROUDE, controller.K2_BAND_FROUDE_WIDE) = now
     return sc.name, sol.radius, sol.speed, solver_state(sol), run.history, before
 
 

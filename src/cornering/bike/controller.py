@@ -48,14 +48,20 @@ The loops, from the outside in:
    scales with ``V²``. With the fixed 0.3 s the Yamaha at 15 m / 3.5 m/s kept a 0.6 Hz roll
    oscillation of ±0.8° (exponent 0.5: still ±0.8°; 0.75 and 1: settled in 30 s); at 30 m/s a
    fixed 0.6 s made every bike at R = 120 m slower or unstable (measured).
-   Between about ``Fr = 1.5`` and ``K2_BAND_FROUDE = 6`` ``k2`` is also at least
-   ``K2_S·sqrt(K2_BAND_FROUDE/Fr)``: there, at 5.4–8 m/s, the Yamaha and the Choinori kept a
-   0.3 Hz roll-and-radius oscillation growing on 18 of 364 random turns (their weave is
-   lightly damped, decaying at 0.3 s⁻¹ hands-free at 6 m/s). A band to ``Fr = 4.5`` left 5 of
-   the 189 in-data Yamaha turns of the 200-turn envelope (seed 0) unsettled (97.4 %); to
-   ``Fr = 6`` 1 (99.5 %; the other bikes 100 % either way), at a cost on the bicycles of the
-   cross-validation set, whose settling moved by −0.1 to +4.0 s (median over the set 8.89 →
-   9.54 s; the motorcycles' scenarios unchanged; measured).
+   Between about ``Fr = 1.5`` and a band ``Fr_b`` ``k2`` is also at least
+   ``K2_S·sqrt(Fr_b/Fr)``: there, at 5.4–8 m/s, the Yamaha and the Choinori kept a 0.3 Hz
+   roll-and-radius oscillation growing on 18 of 364 random turns (their weave is lightly
+   damped, decaying at 0.3 s⁻¹ hands-free at 6 m/s). ``Fr_b`` is ``K2_BAND_FROUDE = 4.5`` on
+   wide turns and ``K2_BAND_FROUDE_WIDE = 6`` on tight ones, blended linearly over yaw rates
+   V/R of 0.3–0.4 rad/s: in a tight turn the path loop is faster (its floor is 0.6 V/R), closer
+   to the roll loop below it, and the roll loop needs the more damping to stay apart from it.
+   Measured on the 200-turn envelope per bike (seed 0): 4.5 everywhere left 5 of the Yamaha's
+   189 in-data turns unsettled (97.4 %), all at 0.45–0.94 rad/s; 6 everywhere left 1 (99.5 %)
+   but made the bicycles of the cross-validation set (0.2–0.28 rad/s) settle up to 4 s later
+   (the set's median 8.89 → 9.54 s); the blend leaves 1 and the set exactly as with 4.5. The
+   blend's ends were chosen between those two groups, so they were checked on a draw not used
+   to choose them: the Yamaha and the Choinori at seed 1 give the same 187/188 and 178/178 as
+   6 everywhere.
    **No roll integral** (``k3 = 0``; the findings used 0.5 s⁻¹): the path integral already
    removes every steady error (it finds the roll target that holds the radius, whatever steady
    roll-error offset ``(δ − p/R)/k1`` the steer needs), and the second integrator in cascade
@@ -135,9 +141,13 @@ K1_FROUDE = 3.0
 K2_S = 0.3
 #: Exponent of that growth: k2 = K2_S (K1_FROUDE / Fr)^K2_LOW_EXPONENT below Fr = K1_FROUDE.
 K2_LOW_EXPONENT = 1.0
-#: Froude number below which k2 is at least K2_S·sqrt(K2_BAND_FROUDE/Fr) (see the module
-#: docstring; 0: off).
-K2_BAND_FROUDE = 6.0
+#: Froude number below which k2 is at least K2_S·sqrt(band/Fr), band = K2_BAND_FROUDE on wide
+#: turns (see the module docstring; 0: off) ...
+K2_BAND_FROUDE = 4.5
+#: ... and K2_BAND_FROUDE_WIDE on tight ones: blended linearly in the yaw rate V/R [rad/s]
+#: from K2_WIDE_FROM to K2_WIDE_AT.
+K2_BAND_FROUDE_WIDE = 6.0
+K2_WIDE_FROM, K2_WIDE_AT = 0.3, 0.4
 #: Roll-error integral gain [1/s]: 0, no roll integral (the path integral alone removes the
 #: steady errors; see the module docstring for what the findings' 0.5 s⁻¹ did).
 K3_PER_S = 0.0
@@ -272,7 +282,9 @@ def default_gains(*, radius: float, speed: float, wheelbase: float, mass: float,
     low = min(1.0, froude / K1_FROUDE)               # 1 at and above Fr = K1_FROUDE
     w = max(PATH_BANDWIDTH * math.sqrt(low), PATH_BANDWIDTH_PER_YAW_RATE * yaw_rate)
     k1 = max(K1_MIN, K1_FROUDE / froude)
-    k2 = K2_S * max(1.0 / low ** K2_LOW_EXPONENT, math.sqrt(K2_BAND_FROUDE / froude))
+    tight = min(1.0, max(0.0, (yaw_rate - K2_WIDE_FROM) / (K2_WIDE_AT - K2_WIDE_FROM)))
+    band = K2_BAND_FROUDE + tight * (K2_BAND_FROUDE_WIDE - K2_BAND_FROUDE)
+    k2 = K2_S * max(1.0 / low ** K2_LOW_EXPONENT, math.sqrt(band / froude))
     m_eff = mass + spin_inertia_sum / (rear_radius * rear_radius)
     k_pv = m_eff * rear_radius / SPEED_TIME_CONSTANT
     mgr = mass * gravity * rear_radius
