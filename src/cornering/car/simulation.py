@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
 import tempfile
 import time
 from dataclasses import dataclass, field, replace
@@ -39,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from .driver import DriverGains, DriverState, DriverTarget, drive
+from .multibody import _quiet_fds
 from .tyre import forces as tyre_forces
 from .vehicle import CORNERS, Vehicle
 
@@ -125,29 +125,6 @@ class CarSimResult:
     speed: float
     turn: str
     tie_rod_offsets: np.ndarray = None   #: mean over the window's samples (FL..RR) [m]
-
-
-@contextlib.contextmanager
-def _quiet_fds():
-    saved = []
-    try:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-    except OSError:
-        yield
-        return
-    try:
-        for fd in (1, 2):
-            try:
-                saved.append((fd, os.dup(fd)))
-                os.dup2(devnull, fd)
-            except OSError:
-                pass
-        yield
-    finally:
-        for fd, copy in saved:
-            os.dup2(copy, fd)
-            os.close(copy)
-        os.close(devnull)
 
 
 def _mat(q, getm):
