@@ -934,8 +934,6 @@ def _read_resume(path) -> tuple[list, list]:
 
 def cmd_validate(args) -> int:
     """Run scenarios, compare, write CSV and report; exit 1 if any fails."""
-    import dataclasses
-
     if getattr(args, "faults", None) is not None:
         return cmd_validate_faults(args)
 
@@ -945,39 +943,14 @@ def cmd_validate(args) -> int:
     if car_only:
         return car_status
     from . import api
-    from .bike.params import resolve_bike
     from .common.files import Outputs
     from .common.errors import SweepError, SweepInterrupted
-    from .harness.scenario import load_scenario_files, scenario_files
     from .harness.validate import outcome_row, run_scenarios, settled_columns, write_report
-    files = [Path(f) for f in args.files] or scenario_files()
-    for f in files:
-        if not f.is_file():
-            raise CliError(f"scenario file not found: {f}")
-    scenarios = load_scenario_files(files)
-    if args.bike:
-        stem = resolve_bike(args.bike).stem
-        scenarios = [s for s in scenarios if not s.error and resolve_bike(s.bike).stem == stem]
-    if args.only:
-        scenarios = [s for s in scenarios if args.only in s.name]
+    scenarios = _selected_scenarios(args)
     if not scenarios and n_car:
         return car_status
     if not scenarios:
         raise CliError("no scenario matches")
-    posture, motors, bank = _variants(args)
-    if not posture.neutral or motors or bank:
-        scenarios = [dataclasses.replace(
-            s, posture=posture if not posture.neutral else s.posture,
-            hub_motors=tuple(motors) or s.hub_motors, bank=math.radians(bank) or s.bank)
-            for s in scenarios]
-    if args.tyre:
-        scenarios = [dataclasses.replace(s, tyre=args.tyre) for s in scenarios]
-    if args.rolling_resistance:
-        scenarios = [dataclasses.replace(s, rolling_resistance=args.rolling_resistance)
-                     for s in scenarios]
-    if args.relaxation_length is not None:
-        scenarios = [dataclasses.replace(s, relaxation_length=args.relaxation_length)
-                     for s in scenarios]
     old_rows = []
     csv_path = args.csv
     if args.resume:
@@ -1058,10 +1031,11 @@ def cmd_validate(args) -> int:
     return max(car_status, EXIT_OK if ok else EXIT_UNSETTLED)
 
 
-def _fault_scenarios(args) -> list:
-    """The motorcycle scenarios ``validate`` selects, for the fault self-test.
+def _selected_scenarios(args) -> list:
+    """The motorcycle scenarios ``validate`` selects (and the fault self-test runs).
 
-    Files, ``--bike``, ``--only``, the variants, ``--tyre`` and ``--rolling-resistance``.
+    Files (default: every ``scenarios/*.yaml`` of the motorcycles), ``--bike``, ``--only``, the
+    variants, ``--tyre``, ``--rolling-resistance`` and ``--relaxation-length``. May be empty.
     """
     import dataclasses
 
@@ -1077,8 +1051,6 @@ def _fault_scenarios(args) -> list:
         scenarios = [s for s in scenarios if not s.error and resolve_bike(s.bike).stem == stem]
     if args.only:
         scenarios = [s for s in scenarios if args.only in s.name]
-    if not scenarios:
-        raise CliError("no scenario matches")
     posture, motors, bank = _variants(args)
     if not posture.neutral or motors or bank:
         scenarios = [dataclasses.replace(
@@ -1089,6 +1061,9 @@ def _fault_scenarios(args) -> list:
         scenarios = [dataclasses.replace(s, tyre=args.tyre) for s in scenarios]
     if args.rolling_resistance:
         scenarios = [dataclasses.replace(s, rolling_resistance=args.rolling_resistance)
+                     for s in scenarios]
+    if getattr(args, "relaxation_length", None) is not None:
+        scenarios = [dataclasses.replace(s, relaxation_length=args.relaxation_length)
                      for s in scenarios]
     return scenarios
 
@@ -1103,7 +1078,9 @@ def cmd_validate_faults(args) -> int:
     from .harness import faults as fl
     if args.resume:
         raise CliError("--resume does not apply to --faults")
-    scenarios = _fault_scenarios(args)
+    scenarios = _selected_scenarios(args)
+    if not scenarios:
+        raise CliError("no scenario matches")
     if args.faults:
         if not Path(args.faults).is_file():
             raise CliError(f"fault catalogue not found: {args.faults}")
