@@ -142,49 +142,29 @@ def _quiet_fds():
         os.close(devnull)
 
 
-class AxleRig:
-    """One axle in pybullet, ready to be moved (use as a context manager, or call close()).
+class PybulletModel:
+    """A URDF loaded into its own pybullet client: ``pb``, ``client``, ``body``, ``index``.
 
-    Parameters
-    ----------
-    car : Car
-    axle : str
-        ``"front"`` or ``"rear"``.
-    settings : RigSettings, optional
+    The car's two pybullet models (the axle rig here, the whole car in
+    :mod:`cornering.car.simulation`) share the loading, the freeing of the joints, the loop
+    closures and the disconnect; use as a context manager, or call :meth:`close`.
     """
 
-    def __init__(self, car: Car, axle: str, settings: RigSettings | None = None):
-        import pybullet as pb
+    def _load(self, pb, text: str, name: str, mode: int, fixed_base: bool = False) -> None:
         from pybullet_utils.bullet_client import BulletClient
-        from urdf_gen.car import axle_urdf
-
         self.pb = pb
-        self.car = car
-        self.axle = car.axle(axle)
-        self.settings = settings or RigSettings()
-        text, self.layout = axle_urdf(car, axle)
         with tempfile.TemporaryDirectory(prefix="cornering-car-") as tmp:
-            path = Path(tmp) / f"{car.key}_{axle}.urdf"
+            path = Path(tmp) / f"{name}.urdf"
             path.write_text(text)
             with _quiet_fds():
-                self.client = BulletClient(pb.DIRECT)
+                self.client = BulletClient(mode)
                 self.body = self.client.loadURDF(
-                    str(path), useFixedBase=True,
+                    str(path), useFixedBase=fixed_base,
                     flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER)
-        try:
-            self._configure()
-        except Exception:
-            self.close()
-            raise
 
-    # ---- set-up --------------------------------------------------------------------------
-    def _configure(self) -> None:
-        pb, c, s = self.pb, self.client, self.settings
-        c.setGravity(0.0, 0.0, 0.0)
-        c.setTimeStep(s.dt)
-        c.setPhysicsEngineParameter(numSolverIterations=s.solver_iterations, erp=s.erp,
-                                    contactERP=s.erp, frictionERP=s.erp,
-                                    solverResidualThreshold=s.residual_threshold)
+    def _free_joints(self, damping: float) -> None:
+        """``self.index`` (link name → joint index); every joint's motor off, link damping set."""
+        pb, c = self.pb, self.client
         self.index = {}
         for j in range(c.getNumJoints(self.body)):
             info = c.getJointInfo(self.body, j)
@@ -195,29 +175,22 @@ class AxleRig:
                                                velocityGain=0, force=[0, 0, 0])
             else:
                 c.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, force=0.0)
-            c.changeDynamics(self.body, j, linearDamping=s.damping, angularDamping=s.damping,
+            c.changeDynamics(self.body, j, linearDamping=damping, angularDamping=damping,
                              jointDamping=0.0)
-        c.changeDynamics(self.body, -1, maxJointVelocity=1000.0)
-        lay = self.layout
-        for name, j in self.index.items():
-            mass = c.getDynamicsInfo(self.body, j)[0]
-            if mass <= 0.0:
-                raise RuntimeError(f"pybullet loaded link {name!r} without mass")
-        self.closures = []
-        for cl in lay.closures:
+
+    def _close_loops(self, layout, max_force: float, erp: float) -> list:
+        """A point-to-point constraint for each of ``layout.closures``: [(closure, id)]."""
+        pb, c = self.pb, self.client
+        out = []
+        for cl in layout.closures:
             a, b = self.index[cl.link_a], self.index[cl.link_b]
             where = np.array(cl.where)
             cid = c.createConstraint(self.body, a, self.body, b, pb.JOINT_POINT2POINT,
-                                     [0, 0, 0], list(where - lay.coms[cl.link_a]),
-                                     list(where - lay.coms[cl.link_b]))
-            c.changeConstraint(cid, maxForce=s.servo_force * 10, erp=s.erp)
-            self.closures.append((cl, cid))
-        self.track_points = {}
-        for side in ("left", "right"):
-            corner = self.axle.corner(side)
-            self.track_points[side] = {k: np.array(corner.points[k], dtype=float)
-                                       for k in ("wheel_center", "lca_outer", "uca_outer",
-                                                 "tierod_outer")}
+                                     [0, 0, 0], list(where - layout.coms[cl.link_a]),
+                                     list(where - layout.coms[cl.link_b]))
+            c.changeConstraint(cid, maxForce=max_force, erp=erp)
+            out.append((cl, cid))
+        return out
 
     def close(self) -> None:
         """Disconnect from pybullet."""
@@ -232,6 +205,56 @@ class AxleRig:
 
     def __exit__(self, *exc):
         self.close()
+
+
+class AxleRig(PybulletModel):
+    """One axle in pybullet, ready to be moved (use as a context manager, or call close()).
+
+    Parameters
+    ----------
+    car : Car
+    axle : str
+        ``"front"`` or ``"rear"``.
+    settings : RigSettings, optional
+    """
+
+    def __init__(self, car: Car, axle: str, settings: RigSettings | None = None):
+        import pybullet as pb
+        from urdf_gen.car import axle_urdf
+
+        self.car = car
+        self.axle = car.axle(axle)
+        self.settings = settings or RigSettings()
+        text, self.layout = axle_urdf(car, axle)
+        self._load(pb, text, f"{car.key}_{axle}", pb.DIRECT, fixed_base=True)
+        try:
+            self._configure()
+        except Exception:
+            self.close()
+            raise
+
+    # ---- set-up --------------------------------------------------------------------------
+    def _configure(self) -> None:
+        c, s = self.client, self.settings
+        c.setGravity(0.0, 0.0, 0.0)
+        c.setTimeStep(s.dt)
+        c.setPhysicsEngineParameter(numSolverIterations=s.solver_iterations, erp=s.erp,
+                                    contactERP=s.erp, frictionERP=s.erp,
+                                    solverResidualThreshold=s.residual_threshold)
+        self._free_joints(s.damping)
+        c.changeDynamics(self.body, -1, maxJointVelocity=1000.0)
+        lay = self.layout
+        for name, j in self.index.items():
+            mass = c.getDynamicsInfo(self.body, j)[0]
+            if mass <= 0.0:
+                raise RuntimeError(f"pybullet loaded link {name!r} without mass")
+        self.closures = self._close_loops(lay, s.servo_force * 10, s.erp)
+        self.track_points = {}
+        for side in ("left", "right"):
+            corner = self.axle.corner(side)
+            self.track_points[side] = {k: np.array(corner.points[k], dtype=float)
+                                       for k in ("wheel_center", "lca_outer", "uca_outer",
+                                                 "tierod_outer")}
 
     # ---- state ---------------------------------------------------------------------------
     def _frames(self) -> dict:

@@ -28,17 +28,14 @@ imports a solver: the steering ratio the driver's feed-forward uses is passed in
 
 from __future__ import annotations
 
-import contextlib
 import math
-import tempfile
 import time
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 
 from .driver import DriverGains, DriverState, DriverTarget, drive
-from .multibody import _quiet_fds
+from .multibody import PybulletModel
 from .tyre import forces as tyre_forces
 from .vehicle import CORNERS, Vehicle
 
@@ -191,7 +188,7 @@ def check_step(vm: Vehicle, speed: float, radius: float, cfg: CarSimConfig) -> N
                          f"smaller --dt or a higher speed")
 
 
-class CarSimulation:
+class CarSimulation(PybulletModel):
     """One car on one circle in pybullet (a context manager; :meth:`close` disconnects).
 
     Parameters
@@ -211,23 +208,16 @@ class CarSimulation:
     def __init__(self, vm: Vehicle, radius: float, speed: float, turn: str, steer_ratio: float,
                  config: CarSimConfig | None = None, gui: bool = False):
         import pybullet as pb
-        from pybullet_utils.bullet_client import BulletClient
         from urdf_gen.car import car_urdf
 
-        self.pb, self.vm, self.car = pb, vm, vm.car
+        self.vm, self.car = vm, vm.car
         self.config = config or CarSimConfig()
         self.radius, self.speed, self.turn = float(radius), float(speed), turn
         check_step(vm, self.speed, self.radius, self.config)
         self.tau = 1.0 if turn == "left" else -1.0
         self.centre = (0.0, self.tau * self.radius)
         text, self.layout = car_urdf(self.car, vm)
-        with tempfile.TemporaryDirectory(prefix="cornering-car-") as tmp:
-            path = Path(tmp) / f"{self.car.key}.urdf"
-            path.write_text(text)
-            with _quiet_fds():
-                self.client = BulletClient(pb.GUI if gui else pb.DIRECT)
-                self.body = self.client.loadURDF(
-                    str(path), flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER)
+        self._load(pb, text, self.car.key, pb.GUI if gui else pb.DIRECT)
         try:
             self._configure(steer_ratio)
         except Exception:
@@ -245,28 +235,11 @@ class CarSimulation:
                                     contactERP=cfg.erp, frictionERP=cfg.erp,
                                     solverResidualThreshold=1e-12,
                                     constraintSolverType=kinds[cfg.solver])
-        self.index = {}
-        for j in range(c.getNumJoints(self.body)):
-            info = c.getJointInfo(self.body, j)
-            self.index[info[12].decode()] = j
-            if info[2] == pb.JOINT_SPHERICAL:
-                c.setJointMotorControlMultiDof(self.body, j, pb.POSITION_CONTROL,
-                                               targetPosition=[0, 0, 0, 1], positionGain=0,
-                                               velocityGain=0, force=[0, 0, 0])
-            else:
-                c.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, force=0.0)
-            c.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0,
-                             jointDamping=0.0)
+        self._free_joints(0.0)
         c.changeDynamics(self.body, -1, linearDamping=0.0, angularDamping=0.0,
                          maxJointVelocity=1000.0)
+        self._close_loops(self.layout, 1e7, cfg.erp)
         lay = self.layout
-        for cl in lay.closures:
-            a, b = self.index[cl.link_a], self.index[cl.link_b]
-            where = np.array(cl.where)
-            cid = c.createConstraint(self.body, a, self.body, b, pb.JOINT_POINT2POINT,
-                                     [0, 0, 0], list(where - lay.coms[cl.link_a]),
-                                     list(where - lay.coms[cl.link_b]))
-            c.changeConstraint(cid, maxForce=1e7, erp=cfg.erp)
         # the car at design, its centre of mass over the origin, on the ground
         h = float(vm.sprung_com[2] - car.ground_z)
         self.X_cg = tuple(float(v) for v in vm.sprung_com)
@@ -334,20 +307,6 @@ class CarSimulation:
         self.client.setJointMotorControl2(self.body, self.rack_joint, self.pb.POSITION_CONTROL,
                                           targetPosition=float(self.rack_cmd), force=1e5,
                                           positionGain=0.3, velocityGain=1.0)
-
-    def close(self) -> None:
-        """Disconnect from pybullet."""
-        client = getattr(self, "client", None)
-        if client is not None:
-            with contextlib.suppress(Exception):
-                client.disconnect()
-            self.client = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     # ---- one step ------------------------------------------------------------------------
     def step(self) -> dict:
