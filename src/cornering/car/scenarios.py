@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..common.registry import models_dir
-from ..common.schema import ModelError, Reader, read_yaml
+from ..common.schema import ModelError, Reader, declares_schema, scenario_list
 from .sweeps import DEFAULT_EXTENT, KINDS, Sweep
 
 __all__ = ["KinematicsScenario", "SCHEMA", "load_scenarios", "is_kinematics_file",
@@ -69,33 +69,14 @@ def scenario_files() -> list[Path]:
 
 def is_kinematics_file(path) -> bool:
     """Whether a file declares the car kinematics schema (False for anything unreadable)."""
-    try:
-        data = read_yaml(path)
-    except (ModelError, OSError):
-        return False
-    return data.get("schema") == SCHEMA
+    return declares_schema(path, SCHEMA)
 
 
 def load_scenarios(path) -> list[KinematicsScenario]:
     """Read and check one scenario file."""
     from .model import resolve_car
     path = Path(path)
-    data = read_yaml(path)
-    top = Reader(path, data)
-    schema = top.text("schema")
-    if schema != SCHEMA:
-        top.fail("schema", f"must be {SCHEMA!r}, got {schema!r}")
-    defaults = data.get("defaults") or {}
-    top.mark("defaults")
-    if not isinstance(defaults, dict):
-        top.fail("defaults", "must be a mapping")
-    bad = sorted(set(defaults) - set(KEYS))
-    if bad:
-        top.fail(f"defaults.{bad[0]}", f"unknown key; known keys: {', '.join(KEYS)}")
-    items = top.raw("scenarios")
-    if not isinstance(items, list) or not items:
-        top.fail("scenarios", "must be a non-empty list")
-    top.finish("schema, defaults, scenarios")
+    defaults, items = scenario_list(path, SCHEMA, KEYS)
     out, names = [], set()
     for i, raw in enumerate(items):
         where = f"scenarios[{i}]."

@@ -44,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from ..common.registry import models_dir
-from ..common.schema import ModelError, Reader, read_yaml
+from ..common.schema import ModelError, Reader, declares_schema, scenario_list
 
 __all__ = ["SCHEMA", "TurnScenario", "TurnOutcome", "QUANTITIES", "FLOORS", "COVERAGE",
            "load_turn_scenarios", "is_turn_file", "turn_files", "run_turn", "run_turns",
@@ -103,32 +103,14 @@ def turn_files() -> list[Path]:
 
 def is_turn_file(path) -> bool:
     """Whether a file declares ``cornering-car-turns/1`` (False for anything unreadable)."""
-    try:
-        data = read_yaml(path)
-    except (ModelError, OSError):
-        return False
-    return isinstance(data, dict) and data.get("schema") == SCHEMA
+    return declares_schema(path, SCHEMA)
 
 
 def load_turn_scenarios(path) -> list[TurnScenario]:
     """Read one turn-scenario file (strict: keys are checked, file and key named)."""
     from .model import resolve_car
     path = Path(path)
-    data = read_yaml(path)
-    top = Reader(path, data)
-    if top.text("schema") != SCHEMA:
-        top.fail("schema", f"must be {SCHEMA!r}")
-    defaults = data.get("defaults") or {}
-    top.mark("defaults", "note")
-    if not isinstance(defaults, dict):
-        top.fail("defaults", "must be a mapping")
-    bad = sorted(set(defaults) - set(KEYS))
-    if bad:
-        top.fail(f"defaults.{bad[0]}", f"unknown key; known keys: {', '.join(KEYS)}")
-    items = top.raw("scenarios")
-    if not isinstance(items, list) or not items:
-        top.fail("scenarios", "must be a non-empty list")
-    top.finish("schema, defaults, scenarios, note")
+    defaults, items = scenario_list(path, SCHEMA, KEYS, free=("note",))
     out, names = [], set()
     for i, raw in enumerate(items):
         if not isinstance(raw, dict):

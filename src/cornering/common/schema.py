@@ -21,7 +21,8 @@ from pathlib import Path
 
 import yaml
 
-__all__ = ["ModelError", "read_yaml", "parse_yaml", "Reader", "MAX_FILE_BYTES",
+__all__ = ["ModelError", "read_yaml", "parse_yaml", "Reader", "declares_schema", "scenario_list",
+           "MAX_FILE_BYTES",
            "MAX_EXPANDED_NODES"]
 
 #: Largest model or scenario file accepted [bytes].
@@ -276,3 +277,38 @@ class Reader:
             more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
             raise ModelError(self.source, bad[0], "unknown key" + more +
                              (f"; known keys here: {known}" if known else ""))
+
+
+def declares_schema(path, schema: str) -> bool:
+    """Whether a YAML file's top-level ``schema`` is ``schema`` (False for anything unreadable)."""
+    try:
+        data = read_yaml(path)
+    except (ModelError, OSError):
+        return False
+    return isinstance(data, dict) and data.get("schema") == schema
+
+
+def scenario_list(path, schema: str, keys, free=()) -> tuple[dict, list]:
+    """The top level of a scenario file: ``(defaults, items)``, strictly checked.
+
+    The file holds ``schema`` (which must be ``schema``), ``defaults`` (a mapping whose keys
+    are among ``keys``), ``scenarios`` (a non-empty list) and the free-text keys ``free``;
+    anything else, or a wrong type, is a :class:`ModelError` naming the file and the key.
+    """
+    data = read_yaml(path)
+    top = Reader(path, data)
+    got = top.text("schema")
+    if got != schema:
+        top.fail("schema", f"must be {schema!r}, got {got!r}")
+    defaults = data.get("defaults") or {}
+    top.mark("defaults", *free)
+    if not isinstance(defaults, dict):
+        top.fail("defaults", "must be a mapping")
+    bad = sorted(set(defaults) - set(keys))
+    if bad:
+        top.fail(f"defaults.{bad[0]}", f"unknown key; known keys: {', '.join(keys)}")
+    items = top.raw("scenarios")
+    top.finish(", ".join(("schema", "defaults", "scenarios") + tuple(free)))   # a typo first
+    if not isinstance(items, list) or not items:
+        top.fail("scenarios", "must be a non-empty list")
+    return defaults, items
