@@ -59,7 +59,7 @@ def test_bad_benchmark_files_name_the_line(tmp_path):
 def test_measured_bicycle_against_its_linear_theory(key):
     """At R = 5 km the solver's steady turn is the linear theory's to the nonlinear remainder
     (order δ ~ w/R ~ 2e-4 of the leading terms, squared); measured: roll/steer within 2.3e-6,
-    torque/steer within 1.5e-7 of its scale, the zero-torque speed within 4.3e-7."""
+    torque/steer within 9.3e-8 of its scale, the zero-torque speed within 4.3e-7."""
     bike = load_bike(key)
     p = bike.benchmark_parameters
     _, _, k0, k2 = canonical_matrices(p)

@@ -703,19 +703,33 @@ def study_figure(curves, path, title: str):
 def error_pairs(rows: list) -> list:
     """Public names ``X`` that have both an ``error_X`` and a ``tolerance_X`` column.
 
-    In the rows' column order: every compared quantity, whatever added it.
+    In the rows' column order: every compared quantity, whatever added it. A quantity no row
+    has a value of (the modes' columns of a sweep without stability scenarios) is left out,
+    unless no quantity has one (every scenario failed: the strips then count them).
     """
     seen = {}
     for r in rows:
         for k in r:
             if k.startswith("error_") and f"tolerance_{k[6:]}" in r:
                 seen.setdefault(k[6:], None)
-    return list(seen)
+    valued = [n for n in seen if any(_ratio(r, n) is not None for r in rows)]
+    return valued or list(seen)
+
+
+#: Unit suffixes of public column names, and how a label shows them.
+_UNIT_SUFFIXES = (("_radps", "rad/s"), ("_mps", "m/s"), ("_1ps", "1/s"), ("_hz", "Hz"),
+                  ("_deg", "deg"), ("_Nm", "N·m"), ("_N", "N"), ("_m", "m"))
 
 
 def _quantity_label(name: str) -> str:
     from .report import QUANTITIES
-    return {n: lab for _, n, _, lab in QUANTITIES}.get(name, name.replace("_", " "))
+    known = {n: lab for _, n, _, lab in QUANTITIES}
+    if name in known:
+        return known[name]
+    for suffix, unit in _UNIT_SUFFIXES:
+        if name.endswith(suffix):
+            return f"{name[:-len(suffix)].replace('_', ' ')} [{unit}]"
+    return name.replace("_", " ")
 
 
 def _ratio(r, name):
