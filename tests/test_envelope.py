@@ -145,3 +145,30 @@ def test_cli_envelope_refuses_what_it_would_not_apply():
         p = subprocess.run([str(exe), "validate", "--envelope", "2", *argv], capture_output=True,
                            text=True, cwd=Path(__file__).parents[1])
         assert p.returncode == 2 and text in p.stderr and "Traceback" not in p.stderr
+
+
+def test_cli_envelope_interrupted_keeps_the_finished_turns(small_envelope, tmp_path, monkeypatch,
+                                                          capsys):
+    """Ctrl-C part-way: one line, exit 130, and the turns that finished are in the CSV."""
+    import csv
+
+    from cornering import cli
+    from cornering.common.errors import SweepInterrupted
+    turns, outcomes = small_envelope
+    done = [o if i % 2 == 0 else None for i, o in enumerate(outcomes)]
+
+    def interrupted(*args, **kwargs):
+        raise SweepInterrupted(f"interrupted: {sum(o is not None for o in done)} of "
+                               f"{len(done)} turns had finished", done)
+    monkeypatch.setattr(env, "run_envelope", interrupted)
+    monkeypatch.setattr(env, "draw_turns", lambda *a, **k: turns)
+    out = tmp_path / "env.csv"
+    rc = cli.main(["validate", "--envelope", "4", "--quiet", "--csv", str(out),
+                   "--report", str(tmp_path / "rep")])
+    err = capsys.readouterr().err
+    assert rc == cli.EXIT_INTERRUPTED and "Traceback" not in err
+    assert "finished turns are in" in err
+    with open(out, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == sum(o is not None for o in done)
+    assert not (tmp_path / "rep").exists()          # no report of a partial sweep

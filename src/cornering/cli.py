@@ -1165,6 +1165,7 @@ def cmd_validate_envelope(args) -> int:
     """``validate --envelope N``: random solver-held turns per bike, run, classified, reported."""
     from . import api
     from .bike.params import resolve_bike
+    from .common.errors import SweepError, SweepInterrupted
     from .common.files import Outputs
     from .harness import envelope as env
     if args.files or args.only or args.resume:
@@ -1204,19 +1205,35 @@ def cmd_validate_envelope(args) -> int:
             sc = o.turn.scenario
             bar.write(f"[{done[0]}/{len(turns)}] {sc.name}: {sc.turn} R = {sc.radius:g} m, "
                       f"roll {math.degrees(o.turn.roll):.1f} deg: {o.klass.upper()}: {o.detail}")
+    stopped = None
     try:
         outcomes = env.run_envelope(turns, extrapolate_dt=not args.no_extrapolate,
                                     progress=bar if bar.enabled else None, on_outcome=report,
                                     **_executor(args))
+    except SweepError as exc:
+        if not exc.results:         # it never started (no scheduler, no workers): bad input
+            raise
+        stopped = exc               # Ctrl-C or a dying cluster: keep what has finished
+        outcomes = [o for o in exc.results if o is not None]
     finally:
         bar.close()
     total = time.perf_counter() - t0
     with outputs:
-        if args.csv:
+        if args.csv and outcomes:
             api.write_csv(args.csv, [env.envelope_row(o) for o in outcomes],
                           env.envelope_columns())
-        if args.report:
+        if args.report and stopped is None:
             env.write_envelope_report(outcomes, args.report, total)
+    if stopped is not None:
+        n = len(outcomes)
+        where = (f"; the {n} finished turn{'s are' if n != 1 else ' is'} in {args.csv}"
+                 if args.csv and outcomes else
+                 "; give --csv FILE to keep finished turns" if outcomes else "")
+        interrupted = isinstance(stopped, SweepInterrupted)
+        print(f"error: envelope {'' if interrupted else 'stopped: '}{stopped}{where}",
+              file=sys.stderr)
+        _wrote(outputs.written)
+        return EXIT_INTERRUPTED if interrupted else EXIT_SWEEP_STOPPED
     for line in env.summary_text(outcomes):
         print(line)
     print(f"({total:.0f} s wall)")
