@@ -39,8 +39,11 @@ BASELINE = "df583b4"
 def export(rev: str, into: Path) -> Path:
     """The tree of ``rev`` in ``into`` (``git archive``), returned as its root."""
     tar = into / "tree.tar"
-    subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", "-o", str(tar), rev],
-                   check=True)
+    p = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", "-o", str(tar), rev],
+                       capture_output=True, text=True)
+    if p.returncode:
+        raise SystemExit(f"error: cannot export the baseline {rev!r}: "
+                         f"{(p.stderr.strip().splitlines() or ['git archive failed'])[-1]}")
     root = into / "tree"
     root.mkdir()
     with tarfile.open(tar) as t:
@@ -74,6 +77,8 @@ def main() -> None:
     ap.add_argument("--baseline", default=BASELINE, help=f"baseline commit (default {BASELINE})")
     ap.add_argument("--repeat", type=int, default=1, help="runs of each (default 1)")
     a = ap.parse_args()
+    if a.repeat < 1:
+        ap.error("--repeat must be at least 1")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         base = export(a.baseline, tmp)
