@@ -1221,7 +1221,10 @@ def cmd_validate_envelope(args) -> int:
     with outputs:
         if args.csv and outcomes:
             api.write_csv(args.csv, [env.envelope_row(o) for o in outcomes],
-                          env.envelope_columns())
+                          env.envelope_columns(),
+                          options={"envelope_turns_per_bike": args.envelope,
+                                   "envelope_seed": args.seed, "envelope_bikes": ",".join(bikes),
+                                   "dt_extrapolated": not args.no_extrapolate})
         if args.report and stopped is None:
             env.write_envelope_report(outcomes, args.report, total)
     if stopped is not None:
