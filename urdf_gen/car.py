@@ -94,24 +94,8 @@ def _sphere_inertia(mass: float, size: float) -> float:
 
 
 def _link(name: str, mass: float, com_rel, size: float, segments=()) -> str:
-    i = _sphere_inertia(mass, max(size, 0.02))
-    vis = ""
-    for p0, p1, radius in segments:
-        p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
-        d = p1 - p0
-        length = float(np.linalg.norm(d))
-        if length < 1e-6:
-            continue
-        u = d / length
-        pitch = math.acos(max(-1.0, min(1.0, u[2])))
-        yaw = math.atan2(u[1], u[0])
-        vis += (f"    <visual><origin xyz=\"{_vec(0.5 * (p0 + p1))}\" rpy=\"0 {_num(pitch)} "
-                f"{_num(yaw)}\"/><geometry><cylinder radius=\"{_num(radius)}\" "
-                f"length=\"{_num(length)}\"/></geometry></visual>\n")
-    return (f"  <link name={quoteattr(name)}>\n"
-            f"    <inertial><origin xyz=\"{_vec(com_rel)}\" rpy=\"0 0 0\"/>"
-            f"<mass value=\"{_num(mass)}\"/><inertia ixx=\"{_num(i)}\" ixy=\"0\" ixz=\"0\" "
-            f"iyy=\"{_num(i)}\" iyz=\"0\" izz=\"{_num(i)}\"/></inertial>\n{vis}  </link>\n")
+    """A link with the isotropic inertia of a sphere of ``size`` (at least 2 cm)."""
+    return _link_full(name, mass, com_rel, _sphere_inertia(mass, max(size, 0.02)), segments)
 
 
 def _joint(name, kind, parent, child, xyz, axis=None, limit=None) -> str:
