@@ -932,6 +932,21 @@ def _read_resume(path) -> tuple[list, list]:
     return header, rows
 
 
+def _stopped(what: str, stopped, n: int, noun: str, csv_path, resume: bool = False) -> int:
+    """One line for a sweep that stopped part-way (Ctrl-C, a dying cluster); its exit status.
+
+    ``n`` finished ``noun``s were kept in ``csv_path`` (when given); ``resume``: say how to go on.
+    """
+    from .common.errors import SweepInterrupted
+    are = f"{n} finished {noun}{' is' if n == 1 else 's are'}"
+    where = ("" if not n else f"; give --csv FILE to keep finished {noun}s" if not csv_path
+             else f"; the {are} in {csv_path}" + (f": resume with --resume {csv_path}"
+                                                  if resume else ""))
+    interrupted = isinstance(stopped, SweepInterrupted)
+    print(f"error: {what} {'' if interrupted else 'stopped: '}{stopped}{where}", file=sys.stderr)
+    return EXIT_INTERRUPTED if interrupted else EXIT_SWEEP_STOPPED
+
+
 def cmd_validate(args) -> int:
     """Run scenarios, compare, write CSV and report; exit 1 if any fails."""
     if getattr(args, "faults", None) is not None:
@@ -944,7 +959,7 @@ def cmd_validate(args) -> int:
         return car_status
     from . import api
     from .common.files import Outputs
-    from .common.errors import SweepError, SweepInterrupted
+    from .common.errors import SweepError
     from .harness.validate import outcome_row, run_scenarios, settled_columns, write_report
     scenarios = _selected_scenarios(args)
     if not scenarios and n_car:
@@ -1005,14 +1020,7 @@ def cmd_validate(args) -> int:
         if args.report and stopped is None and not old_rows:
             write_report(outcomes, args.report, total)
     if stopped is not None:
-        interrupted = isinstance(stopped, SweepInterrupted)
-        rows_are = f"{len(rows)} finished row{' is' if len(rows) == 1 else 's are'}"
-        where = (f"; the {rows_are} in {csv_path}: resume with --resume {csv_path}"
-                 if csv_path and rows else
-                 "" if not rows else "; give --csv FILE to keep finished rows")
-        print(f"error: validation {'' if interrupted else 'stopped: '}{stopped}{where}",
-              file=sys.stderr)
-        return EXIT_INTERRUPTED if interrupted else EXIT_SWEEP_STOPPED
+        return _stopped("validation", stopped, len(rows), "row", csv_path, resume=True)
     if args.report and old_rows:
         print("note: no report for a resumed run (its earlier rows are CSV only); run "
               "'cornering validate' afresh for one", file=sys.stderr)
@@ -1165,7 +1173,7 @@ def cmd_validate_envelope(args) -> int:
     """``validate --envelope N``: random solver-held turns per bike, run, classified, reported."""
     from . import api
     from .bike.params import resolve_bike
-    from .common.errors import SweepError, SweepInterrupted
+    from .common.errors import SweepError
     from .common.files import Outputs
     from .harness import envelope as env
     if args.files or args.only or args.resume:
@@ -1228,15 +1236,8 @@ def cmd_validate_envelope(args) -> int:
         if args.report and stopped is None:
             env.write_envelope_report(outcomes, args.report, total)
     if stopped is not None:
-        n = len(outcomes)
-        where = (f"; the {n} finished turn{'s are' if n != 1 else ' is'} in {args.csv}"
-                 if args.csv and outcomes else
-                 "; give --csv FILE to keep finished turns" if outcomes else "")
-        interrupted = isinstance(stopped, SweepInterrupted)
-        print(f"error: envelope {'' if interrupted else 'stopped: '}{stopped}{where}",
-              file=sys.stderr)
         _wrote(outputs.written)
-        return EXIT_INTERRUPTED if interrupted else EXIT_SWEEP_STOPPED
+        return _stopped("envelope", stopped, len(outcomes), "turn", args.csv)
     for line in env.summary_text(outcomes):
         print(line)
     print(f"({total:.0f} s wall)")
