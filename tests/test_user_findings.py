@@ -522,3 +522,19 @@ def test_25_compare_handles_a_bike_without_a_separable_rider(capsys, tmp_path):
     names = {p.name for p in tmp_path.iterdir()}
     assert "compare_bank.png" in names and "compare_posture.png" not in names
     assert "no posture study" in err
+
+
+def test_read_yaml_cache_is_keyed_by_content_and_copies(tmp_path):
+    """A parsed file is reused only for the same bytes: an edited file is read again, and a
+    caller changing what it got does not change what the next caller gets (issue 17's cache)."""
+    f = tmp_path / "m.yaml"
+    f.write_text("a: {b: [1, 2]}\n", encoding="utf-8")
+    first = read_yaml(f)
+    first["a"]["b"].append(3)
+    assert read_yaml(f) == {"a": {"b": [1, 2]}}
+    f.write_text("a: {b: [5]}\n", encoding="utf-8")
+    assert read_yaml(f) == {"a": {"b": [5]}}
+    f.write_text("a: 1\na: 2\n", encoding="utf-8")          # an error is raised every time
+    for _ in range(2):
+        with pytest.raises(ModelError, match="duplicate key"):
+            read_yaml(f)

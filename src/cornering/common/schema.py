@@ -16,6 +16,7 @@ Every vehicle class and the harness read their YAML through :func:`read_yaml` an
 
 from __future__ import annotations
 
+import copy
 import math
 from pathlib import Path
 
@@ -151,10 +152,42 @@ def read_yaml(path, *, mapping: bool = True):
         line = raw[:exc.start].count(b"\n") + 1
         raise ModelError(path, "", f"is not UTF-8 text (byte 0x{raw[exc.start]:02x} at line "
                          f"{line})") from None
-    data = parse_yaml(text, path)
+    data = _parsed(raw, text, path)
     if mapping and not isinstance(data, dict):
         raise ModelError(path, "", "must be a YAML mapping")
     return data
+
+
+#: Parsed files by their bytes (:func:`read_yaml`): a registry lookup parses every model file,
+#: and a sweep loads the same files for every scenario.
+_PARSED: dict = {}
+_PARSED_MAX = 256
+
+
+def _parsed(raw: bytes, text: str, path):
+    """:func:`parse_yaml` of ``text``, from the cache when these bytes were parsed before.
+
+    Keyed by the file's content, so an edited file is parsed again; each caller gets its own
+    copy. Only successful parses are kept (an error is raised, naming ``path``, every time).
+    """
+    data = _PARSED.get(raw)
+    if data is None:
+        data = parse_yaml(text, path)
+        if len(_PARSED) >= _PARSED_MAX:
+            _PARSED.pop(next(iter(_PARSED)))
+        _PARSED[raw] = data
+    return _copy(data)
+
+
+def _copy(x):
+    """A deep copy of parsed YAML (mappings, sequences, sets and immutable scalars)."""
+    if isinstance(x, dict):
+        return {k: _copy(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_copy(v) for v in x]
+    if isinstance(x, (set, tuple)):
+        return copy.deepcopy(x)
+    return x
 
 
 class Reader:
