@@ -43,6 +43,7 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -56,6 +57,7 @@ from .params import Bike
 
 EZ = np.array([0.0, 0.0, 1.0])
 EY = np.array([0.0, 1.0, 0.0])
+_HORIZONTAL = np.array([1.0, 1.0, 0.0])     # keeps a vector's horizontal part
 
 N_UNKNOWNS = 9
 IDX = dict(psi=0, phi=1, delta=2, mu=3, nf=4, nr=5, sr=6, sf=7, tau=8, fy_f=9, fy_r=10)
@@ -109,15 +111,34 @@ def _rot_zxy(psi, phi, mu):
     return out
 
 
-def _rot_axis(axis, angle):
-    """Rodrigues rotation about a fixed unit ``axis`` (3,) by ``angle`` (n,)."""
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+def _skew(v):
+    """The matrix of ``v × ·`` for a vector ``v`` (3,)."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def _rot_axis(axis, angle, skew=None, outer=None):
+    """Rodrigues rotation about a fixed unit ``axis`` (3,) by ``angle`` (n,).
+
+    ``skew`` and ``outer``, the axis's cross-product matrix and ``outer(axis, axis)``, may be
+    given precomputed.
+    """
+    skew = _skew(axis) if skew is None else skew
+    outer = np.outer(axis, axis) if outer is None else outer
     c, s = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
-    return c * np.eye(3) + s * k + (1 - c) * np.outer(axis, axis)
+    return c * np.eye(3) + s * skew + (1 - c) * outer
 
 
-def _mv(m, v):
-    return np.einsum("nij,nj->ni", m, v)
+def _about_z(omega, v):
+    """``(Ω ẑ) × v`` for rates Ω (n,) about the vertical and vectors ``v`` (n, 3).
+
+    The cross product with a vertical vector, without its products with zeros: the same
+    numbers as :func:`cornering.common.contact.cross`, at a third of the cost.
+    """
+    out = np.empty(v.shape)
+    out[:, 0] = -omega * v[:, 1]
+    out[:, 1] = omega * v[:, 0]
+    out[:, 2] = 0.0
+    return out
 
 
 @dataclass(frozen=True)
@@ -153,6 +174,25 @@ class VehicleData:
         """Unknowns at a given speed: nine, and the two lateral forces with ideal tyres."""
         return N_UNKNOWNS + 2 * self.ideal
 
+    @cached_property
+    def steer_terms(self) -> tuple:
+        """The steering axis's cross-product matrix and ``outer(axis, axis)`` (Rodrigues)."""
+        return _skew(self.axis), np.outer(self.axis, self.axis)
+
+    @cached_property
+    def rear_points(self) -> np.ndarray:
+        """Columns (3, 4), rear frame: rear wheel centre, rear CoM, steering axis, axis point.
+
+        One matrix product with the rear frame's attitude places them all (the axis as a
+        direction, the others as points).
+        """
+        return np.column_stack([self.wc_r, self.c_r, self.axis, self.axis_point])
+
+    @cached_property
+    def front_offsets(self) -> np.ndarray:
+        """Columns (3, 2): front wheel centre and front CoM from the axis point, at zero steer."""
+        return np.column_stack([self.wc_f - self.axis_point, self.c_f - self.axis_point])
+
     @classmethod
     def from_bike(cls, bike: Bike, tyre_stiffness: float | None = None) -> "VehicleData":
         """Collect the as-built bodies and wheel data of ``bike``.
@@ -185,11 +225,19 @@ def _cone_height(points, centre, radius, bank):
     return (np.hypot(rel[:, 0], rel[:, 1]) - radius) * np.tan(bank)
 
 
-def _contact(centre_w, axis_w, rho, t, turn_centre, bank):
-    n = _cone_normals(centre_w, turn_centre, bank)
-    if not np.any(bank):
+def _flat_normals(n):
+    """The normals of a flat road at n points: ẑ, (n, 3)."""
+    out = np.zeros((n, 3))
+    out[:, 2] = 1.0
+    return out
+
+
+def _contact(centre_w, axis_w, rho, t, turn_centre, bank, flat=False):
+    if flat:
         # flat road: the normal is the same everywhere, one pass is exact
+        n = _flat_normals(centre_w.shape[0])
         return torus_contact(centre_w, axis_w, rho, t, n), n
+    n = _cone_normals(centre_w, turn_centre, bank)
     for _ in range(CONTACT_PASSES - 1):
         n = _cone_normals(torus_contact(centre_w, axis_w, rho, t, n).point, turn_centre, bank)
     return torus_contact(centre_w, axis_w, rho, t, n), n
@@ -209,37 +257,41 @@ def kinematics(vd: VehicleData, psi, phi, delta, mu, R=None, d=None, bank=None, 
         t_r = vd.t_r - np.maximum(loads[1], 0.0) / vd.tyre_stiffness
     if R is None:
         R, d, bank = np.full(n, 1e9), np.ones(n), np.zeros(n)
-    bank = np.zeros(n) if bank is None else np.broadcast_to(bank, (n,))
+    if bank is None:
+        bank = np.zeros(n)
+    elif np.shape(bank) != (n,):
+        bank = np.broadcast_to(bank, (n,))
+    flat = not bank.any()
     turn_centre = np.zeros((n, 3))
     turn_centre[:, 1] = d * R
     R_r = _rot_zxy(psi, phi, mu)
-    R_s = _rot_axis(vd.axis, delta)
+    R_s = _rot_axis(vd.axis, delta, *vd.steer_terms)
     R_f = R_r @ R_s
     a_r = R_r[:, :, 1]
     a_f = R_f[:, :, 1]
     # place the rear wheel so that its contact is at the origin: P = c + rho u - t n
-    n_r = _cone_normals(np.zeros((n, 3)), turn_centre, bank)
-    rc0 = torus_contact(np.zeros((n, 3)), a_r, vd.rho_r, t_r, n_r)
+    zero = np.zeros((n, 3))
+    n_r = _flat_normals(n) if flat else _cone_normals(zero, turn_centre, bank)
+    rc0 = torus_contact(zero, a_r, vd.rho_r, t_r, n_r)
     c_rw = -rc0.point
     # the contact of the wheel centred at c_rw is rc0 moved by c_rw: at the origin by construction
-    rear_contact = rc0._replace(point=np.zeros((n, 3)))
-    origin = c_rw - _mv(R_r, np.broadcast_to(vd.wc_r, (n, 3)))
-
-    def front_point(x_ref):
-        local = vd.axis_point + np.einsum("nij,j->ni", R_s, x_ref - vd.axis_point)
-        return origin + _mv(R_r, local)
-
-    c_fw = front_point(vd.wc_f)
-    front_contact, n_f = _contact(c_fw, a_f, vd.rho_f, t_f, turn_centre, bank)
-    front_gap = front_contact.point[:, 2] - _cone_height(front_contact.point, turn_centre, R, bank)
+    rear_contact = rc0._replace(point=zero)
+    # the rear frame's points and axis, then the front's from the axis point, in two products
+    rear = R_r @ vd.rear_points
+    origin = c_rw - rear[:, :, 0]
+    axis_pt = origin + rear[:, :, 3]
+    front = R_f @ vd.front_offsets
+    c_fw = axis_pt + front[:, :, 0]
+    front_contact, n_f = _contact(c_fw, a_f, vd.rho_f, t_f, turn_centre, bank, flat)
+    front_gap = front_contact.point[:, 2]
+    if not flat:
+        front_gap = front_gap - _cone_height(front_contact.point, turn_centre, R, bank)
     return dict(
         R_r=R_r, R_f=R_f, a_r=a_r, a_f=a_f, c_rw=c_rw, c_fw=c_fw, n_r=n_r, n_f=n_f,
-        com_r=origin + _mv(R_r, np.broadcast_to(vd.c_r, (n, 3))),
-        com_f=front_point(vd.c_f),
+        com_r=origin + rear[:, :, 1], com_f=axis_pt + front[:, :, 1],
         I_r=R_r @ vd.I_r @ np.swapaxes(R_r, 1, 2),
         I_f=R_f @ vd.I_f @ np.swapaxes(R_f, 1, 2),
-        axis_w=_mv(R_r, np.broadcast_to(vd.axis, (n, 3))),
-        axis_pt=origin + _mv(R_r, np.broadcast_to(vd.axis_point, (n, 3))),
+        axis_w=rear[:, :, 2], axis_pt=axis_pt,
         rc=rear_contact, fc=front_contact, front_gap=front_gap,
     )
 
@@ -254,11 +306,9 @@ def _tyre(p: tl.TyreParams, contact, normal, v_point, load, fx, wheel_radius):
     vl = _dot(v_point, contact.lateral)
     slip = np.arctan2(-vl, vf)
     gamma = contact.camber
-    fy = tl.lateral_force(p, slip, gamma, load, fx)
-    m_align = tl.aligning_moment(p, slip, fy)
-    m_twist = tl.twisting_moment(p, gamma, load)
-    m_lat, m_norm = tl.rolling_resistance_moments(p, load, gamma, wheel_radius,
-                                                  contact.rolling_radius)
+    fy, m_align, m_twist, m_lat, m_norm = tl.tyre_moments_arrays(p, slip, gamma, load, fx,
+                                                                 wheel_radius,
+                                                                 contact.rolling_radius)
     m_roll = m_lat[:, None] * contact.lateral + m_norm[:, None] * normal
     return slip, gamma, fy, m_align, m_twist, m_roll
 
@@ -288,16 +338,12 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
     nf, nr, sr, sf, tau = x[:, 4], x[:, 5], x[:, 6], x[:, 7], x[:, 8]
     k = kinematics(vd, psi, phi, delta, mu, R, d, bank, loads=(nf, nr))
     n = x.shape[0]
-    omega = d * V / R
-    w = omega[:, None] * EZ
+    omega = d * V / R                     # every body turns at ω = Ω ẑ
     centre = np.zeros((n, 3))
     centre[:, 1] = d * R
 
-    def vel(p):
-        return _cross(w, p - centre)
-
     rc, fc = k["rc"], k["fc"]
-    v_rc, v_fc = vel(rc.point), vel(fc.point)
+    v_rc, v_fc = _about_z(omega, rc.point - centre), _about_z(omega, fc.point - centre)
     # spin rates from rolling, (v_P + ω_s a × (P - c))·f = κ |v_P·f|, with the longitudinal slip
     # κ that the tyre's longitudinal law needs for the longitudinal force (the drive force at the
     # rear, the spin-balance force at the front)
@@ -306,10 +352,12 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
     else:
         kappa_r = tl.longitudinal_slip(vd.tyre_r, sr, nr)
         kappa_f = tl.longitudinal_slip(vd.tyre_f, sf, nf)
-    spin_r = (_dot(v_rc, rc.forward) * (1.0 + kappa_r)
-              / -_dot(_cross(k["a_r"], rc.point - k["c_rw"]), rc.forward))
-    spin_f = (_dot(v_fc, fc.forward) * (1.0 + kappa_f)
-              / -_dot(_cross(k["a_f"], fc.point - k["c_fw"]), fc.forward))
+    # a × (P - c): the contact's velocity per unit spin; F·(a × (P - c)) is also the moment of
+    # the contact force F about the axle
+    arm_r = _cross(k["a_r"], rc.point - k["c_rw"])
+    arm_f = _cross(k["a_f"], fc.point - k["c_fw"])
+    spin_r = _dot(v_rc, rc.forward) * (1.0 + kappa_r) / -_dot(arm_r, rc.forward)
+    spin_f = _dot(v_fc, fc.forward) * (1.0 + kappa_f) / -_dot(arm_f, fc.forward)
 
     if vd.ideal:
         tr = _ideal_tyre(rc, v_rc, x[:, IDX["fy_r"]])
@@ -336,29 +384,33 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
     M_f = (mal_f + mtw_f)[:, None] * n_f + mrr_f
 
     g_vec = np.array([0.0, 0.0, -vd.g])
-    acc_f = -omega[:, None] ** 2 * (k["com_f"] - centre) * np.array([1.0, 1.0, 0.0])
-    acc_r = -omega[:, None] ** 2 * (k["com_r"] - centre) * np.array([1.0, 1.0, 0.0])
-    Hf_body = _mv(k["I_f"], w)
-    Hr_body = _mv(k["I_r"], w)
+    acc_f = -omega[:, None] ** 2 * (k["com_f"] - centre) * _HORIZONTAL
+    acc_r = -omega[:, None] ** 2 * (k["com_r"] - centre) * _HORIZONTAL
+    Hf_body = omega[:, None] * k["I_f"][:, :, 2]       # I ω, with ω vertical
+    Hr_body = omega[:, None] * k["I_r"][:, :, 2]
     Hf_spin = (vd.Iw_f * spin_f)[:, None] * k["a_f"]
     if "no_front_gyro" in _active_faults:               # injected fault (self-test only)
         Hf_spin = 0.0 * Hf_spin
     Hr_spin = (vd.Iw_r * spin_r)[:, None] * k["a_r"]
-    dHf = _cross(w, Hf_body + Hf_spin)
-    dHr = _cross(w, Hr_body + Hr_spin)
+    dHf = _about_z(omega, Hf_body + Hf_spin)
+    dHr = _about_z(omega, Hr_body + Hr_spin)
 
     force = F_r + F_f + (vd.m_f + vd.m_r) * g_vec - vd.m_f * acc_f - vd.m_r * acc_r
-    moment = (_cross(rc.point, F_r) + _cross(fc.point, F_f) + M_r + M_f
+    # about the rear contact, the origin: F_r has no moment there
+    moment = (_cross(fc.point, F_f) + M_r + M_f
               + _cross(k["com_f"], vd.m_f * (g_vec - acc_f))
               + _cross(k["com_r"], vd.m_r * (g_vec - acc_r)) - dHf - dHr)
+    # moments about the steering axis (s through q): a force F at P has F·(s × (P − q))
     s, q = k["axis_w"], k["axis_pt"]
+    arm_com = _cross(s, k["com_f"] - q)
+    arm_fc = _cross(s, fc.point - q)
     steer_parts = dict(
-        gravity=-_dot(_cross(k["com_f"] - q, vd.m_f * np.broadcast_to(g_vec, (n, 3))), s),
-        inertial=_dot(_cross(k["com_f"] - q, vd.m_f * acc_f) + _cross(w, Hf_body), s),
-        gyroscopic=_dot(_cross(w, Hf_spin), s),
-        normal_load=-_dot(_cross(fc.point - q, nf[:, None] * n_f), s),
-        lateral_force=-_dot(_cross(fc.point - q, fy_f[:, None] * fc.lateral), s),
-        longitudinal_force=-_dot(_cross(fc.point - q, sf[:, None] * fc.forward), s),
+        gravity=vd.m_f * vd.g * arm_com[:, 2],
+        inertial=vd.m_f * _dot(acc_f, arm_com) + _dot(_about_z(omega, Hf_body), s),
+        gyroscopic=_dot(_about_z(omega, Hf_spin), s),
+        normal_load=-nf * _dot(n_f, arm_fc),
+        lateral_force=-fy_f * _dot(fc.lateral, arm_fc),
+        longitudinal_force=-sf * _dot(fc.forward, arm_fc),
         aligning_moment=-mal_f * _dot(n_f, s),
         twisting_moment=-mtw_f * _dot(n_f, s),
         # the shifted normal force's moment has a part about the wheel's radial line, which
@@ -366,22 +418,26 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
         rolling_resistance=-_dot(mrr_f, s),
     )
     if "rr_as_contact_force" in _active_faults:         # injected fault (self-test only)
-        steer_parts["longitudinal_force"] = steer_parts["longitudinal_force"] - _dot(
-            _cross(fc.point - q, rr_f[:, None] * fc.forward), s)
+        steer_parts["longitudinal_force"] = (steer_parts["longitudinal_force"]
+                                             - rr_f * _dot(fc.forward, arm_fc))
     steer_eq = tau - sum(steer_parts.values())
-    spin_eq = _dot(_cross(fc.point - k["c_fw"], F_f) + M_f, k["a_f"])
+    # about the axles: the contact force's moment F·(a × (P − c)) and the tyre moments'
+    spin_eq = _dot(F_f, arm_f) + _dot(M_f, k["a_f"])
     if "no_spin_balance" in _active_faults:             # injected fault (self-test only)
         spin_eq = (sf + (0.0 if vd.ideal else vd.tyre_f.rolling_resistance) * nf) * vd.wheelbase
-    drive_torque = -_dot(_cross(rc.point - k["c_rw"], F_r) + M_r, k["a_r"])
+    drive_torque = -(_dot(F_r, arm_r) + _dot(M_r, k["a_r"]))
 
     mg = vd.mass * vd.g
-    res = np.column_stack([
-        force / mg,
-        moment / (mg * vd.wheelbase),
-        steer_eq / (mg * vd.wheelbase),
-        spin_eq / (mg * vd.wheelbase),
-        k["front_gap"] / vd.wheelbase,
-    ] + ([slip_f, slip_r] if vd.ideal else []))
+    mgl = mg * vd.wheelbase
+    res = np.empty((n, vd.n_unknowns))
+    res[:, 0:3] = force / mg
+    res[:, 3:6] = moment / mgl
+    res[:, 6] = steer_eq / mgl
+    res[:, 7] = spin_eq / mgl
+    res[:, 8] = k["front_gap"] / vd.wheelbase
+    if vd.ideal:
+        res[:, 9] = slip_f
+        res[:, 10] = slip_r
     details = dict(
         kin=k, omega=omega, centre=centre, spin_f=spin_f, spin_r=spin_r,
         slip_f=slip_f, slip_r=slip_r, camber_f=gam_f, camber_r=gam_r, fy_f=fy_f, fy_r=fy_r,
@@ -428,6 +484,41 @@ class _Batch:
     residual: np.ndarray
     iterations: np.ndarray
     converged: np.ndarray
+    details: dict | None = None     # evaluate's details at x, when asked for
+
+
+def _map_details(fn, *trees):
+    """``fn`` applied to the arrays of :func:`evaluate`'s details (dicts and contacts)."""
+    first = trees[0]
+    if isinstance(first, dict):
+        return {k: _map_details(fn, *(t[k] for t in trees)) for k in first}
+    if isinstance(first, tuple):
+        return type(first)(*(_map_details(fn, *parts) for parts in zip(*trees)))
+    return fn(*trees)
+
+
+def _gather_details(dets, which, rows):
+    """The details of each turn from the evaluation ``dets[which[i]]``, row ``rows[i]``."""
+    sources = np.unique(which)
+    if sources.size == 1:
+        take = rows
+        if rows.size and rows[-1] - rows[0] == rows.size - 1 and np.all(rows[1:] > rows[:-1]):
+            take = slice(rows[0], rows[-1] + 1)             # consecutive rows: views
+        return _map_details(lambda a: a[take] if isinstance(a, np.ndarray) and a.ndim else a,
+                            dets[sources[0]])
+    parts = [np.nonzero(which == k)[0] for k in sources]
+    back = np.argsort(np.concatenate(parts))
+
+    def join(*arrays):
+        if not np.ndim(arrays[0]):
+            return arrays[0]
+        return np.concatenate([a[rows[p]] for a, p in zip(arrays, parts)])[back]
+    return _map_details(join, *(dets[k] for k in sources))
+
+
+def _norms(r):
+    """Euclidean norms of the rows of ``r`` (n, m): ``np.linalg.norm(r, axis=1)``'s sums."""
+    return np.sqrt(np.add.reduce(r * r, axis=1))
 
 
 def _solve_steps(J, r):
@@ -473,8 +564,8 @@ def _peak_residual(vd: VehicleData, x, det, d, side):
 
 
 def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter=40,
-           bank=None, peak=None, broyden: bool = True) -> _Batch:
-    """Solve many turns at once: damped Newton with Broyden updates of the Jacobian.
+           bank=None, peak=None, broyden: bool = True, details: bool = False) -> _Batch:
+    """Solve many turns at once: damped Newton, with Broyden updates of the Jacobian or without.
 
     Exactly one of ``V`` (speed [m/s], arrays (n,)) or ``phi`` (into-turn roll [rad]) is given.
     With ``peak`` (an array (n,) of 0 for the front tyre, 1 for the rear) the speed is an
@@ -482,16 +573,22 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
     force peak: the solution is the grip limit, where the steady turns of the radius end in a
     fold. Near a fold Newton at a fixed speed is ill-conditioned; this augmented system is not.
 
-    The first iteration of every turn uses a forward-difference Jacobian (all nine perturbed
-    states in one batched evaluation). With ``broyden`` (the default, for maps) later
-    iterations update it by Broyden's rank-one secant formula, which costs no extra evaluation;
-    a turn whose Broyden step fails to reduce its residual gets a fresh finite-difference
-    Jacobian and a backtracking line search instead. Without it every iteration takes a fresh
-    Jacobian (full Newton): for one turn about 5 iterations instead of 12, and a batched
-    Jacobian costs about one evaluation, so the single-turn calls (:func:`solve_turn` and its
-    continuations) use it.
+    Jacobians are forward differences, all ``nu`` perturbed states of the turns in one batched
+    evaluation together with the unperturbed ones: the first guess comes with its Jacobian.
+    With ``broyden`` (the default, for maps) later iterations update it by Broyden's rank-one
+    secant formula, which costs no extra evaluation; a turn whose Broyden step fails to reduce
+    its residual gets a fresh finite-difference Jacobian and a backtracking line search instead.
+    Without it every iteration has the Jacobian at its iterate (full Newton): for one turn
+    about 5 iterations instead of 12. A batched evaluation of a few turns costs about as much as
+    one of a single turn, so every trial point is evaluated with its perturbations, and a full
+    step that is accepted brings the next iteration's Jacobian with it; only a step cut back by
+    the line search needs a Jacobian of its own. The single-turn calls (:func:`solve_turn` and
+    its continuations) use full Newton.
     Every decision is taken turn by turn, so a turn's iterates do not depend on which other
     turns share the batch: a map split into chunks gives the same answers.
+
+    With ``details`` the result also carries :func:`evaluate`'s details at the final states,
+    taken from the evaluations Newton made, with no further evaluation.
     """
     free_speed = V is None
     R = np.asarray(R, dtype=float)
@@ -530,28 +627,44 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
         return zz, V[idx]
 
     def F(zz, idx, copies=1):
-        """Residuals of states ``zz`` for the turns ``idx`` (stacked ``copies`` times)."""
+        """Residuals and details of states ``zz`` for the turns ``idx`` (stacked ``copies``
+        times)."""
         idx = np.tile(idx, copies)
         xx, VV = unpack(zz, idx)
         r, det = evaluate(vd, xx, R[idx], VV, d[idx], bank[idx])
         if peak is None:
-            return r
-        return np.column_stack([r, _peak_residual(vd, xx, det, d[idx], peak[idx])])
+            return r, det
+        return np.column_stack([r, _peak_residual(vd, xx, det, d[idx], peak[idx])]), det
+
+    steps = np.diag(h)[:, None, :]          # perturbation j adds h_j to variable j
 
     def fd_jacobian(zz, rr, idx):
+        """Forward-difference Jacobians at ``zz``, whose residuals ``rr`` are known."""
         zp = np.tile(zz, (nu, 1))
-        for j in range(nu):
-            zp[j * idx.size:(j + 1) * idx.size, j] += h[j]
-        rp = F(zp, idx, copies=nu).reshape(nu, idx.size, nu)
+        zp.reshape(nu, idx.size, nu)[:] += steps
+        rp = F(zp, idx, copies=nu)[0].reshape(nu, idx.size, nu)
         return np.transpose((rp - rr[None]) / h[:, None, None], (1, 2, 0))
+
+    def F_and_jacobian(zz, idx):
+        """Residuals at ``zz``, their forward-difference Jacobians and the details of the
+        unperturbed rows, in one batched evaluation."""
+        m = idx.size
+        zp = np.tile(zz, (nu + 1, 1))
+        zp.reshape(nu + 1, m, nu)[1:] += steps
+        rp, det = F(zp, idx, copies=nu + 1)
+        rp = rp.reshape(nu + 1, m, nu)
+        return rp[0], np.transpose((rp[1:] - rp[0][None]) / h[:, None, None], (1, 2, 0)), det
 
     n = R.shape[0]
     iters = np.zeros(n, dtype=int)
-    res = F(z, np.arange(n))
-    norm = np.linalg.norm(res, axis=1)
+    res, J, det = F_and_jacobian(z, np.arange(n))
+    exact = np.ones(n, dtype=bool)        # J is the finite-difference Jacobian at z
+    fresh = np.zeros(n, dtype=bool)       # needs a finite-difference Jacobian
+    # where each turn's details are: evaluation (in dets) and row
+    dets = [det] if details else None
+    det_of, det_row = np.zeros(n, dtype=int), np.arange(n)
+    norm = _norms(res)
     ok = np.all(np.isfinite(res), axis=1)
-    J = np.zeros((n, nu, nu))
-    fresh = np.ones(n, dtype=bool)        # needs a finite-difference Jacobian
     best = norm.copy()                    # for the stall test
     since_best = np.zeros(n, dtype=int)
     for _ in range(max_iter):
@@ -560,18 +673,27 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
             break
         idx = np.nonzero(active)[0]
         za, ra, na = z[idx], res[idx], norm[idx]
-        fd = fresh[idx]
-        if fd.any():
-            J[idx[fd]] = fd_jacobian(za[fd], ra[fd], idx[fd])
+        need = fresh[idx] & ~exact[idx]
+        if need.any():
+            J[idx[need]] = fd_jacobian(za[need], ra[need], idx[need])
+            exact[idx[need]] = True
+        fd = exact[idx]                   # this iteration's Jacobian is at the iterate
         step = _solve_steps(J[idx], ra)
         # limit the attitude part of the step to keep Newton in the physical basin
-        ang = np.max(np.abs(step[:, :4]), axis=1)
+        ang = np.maximum.reduce(np.abs(step[:, :4]), axis=1)
         step *= np.where(ang > 0.2, 0.2 / np.maximum(ang, 1e-300), 1.0)[:, None]
         t = np.ones(idx.size)
         zt = za + step
-        rt = F(zt, idx)
-        nt = np.linalg.norm(rt, axis=1)
+        if broyden:
+            rt, det = F(zt, idx)
+        else:
+            rt, Jt, det = F_and_jacobian(zt, idx)
+        nt = _norms(rt)
         good = np.isfinite(nt) & (nt < na * (1 - 1e-4 * t) + 1e-14)
+        full_step = good.copy()           # taken without a cut: zt is the first trial
+        if details:
+            dets.append(det)
+            cand_of, cand_row = np.full(idx.size, len(dets) - 1), np.arange(idx.size)
         # backtracking only for steps from a fresh Jacobian; a failed Broyden step is retried
         # from a fresh Jacobian at the next iteration
         for _ls in range(8):
@@ -580,20 +702,33 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
                 break
             t[retry] *= 0.5
             zt[retry] = za[retry] + t[retry, None] * step[retry]
-            rt[retry] = F(zt[retry], idx[retry])
-            nt[retry] = np.linalg.norm(rt[retry], axis=1)
+            rt[retry], det = F(zt[retry], idx[retry])
+            nt[retry] = _norms(rt[retry])
             good[retry] = np.isfinite(nt[retry]) & (
                 nt[retry] < na[retry] * (1 - 1e-4 * t[retry]) + 1e-14)
+            if details:
+                dets.append(det)
+                cand_of[retry], cand_row[retry] = len(dets) - 1, np.arange(retry.size)
         finite = np.isfinite(nt)
         move = np.where(fd, finite, good)
-        # Broyden's update of the Jacobian of every turn that moved
-        s_ = zt - za
-        y_ = rt - ra
-        ss = np.einsum("ni,ni->n", s_, s_)
-        upd = move & (ss > 0)
-        corr = (y_ - np.einsum("nij,nj->ni", J[idx], s_)) / np.where(upd, ss, 1.0)[:, None]
-        J[idx[upd]] += corr[upd][:, :, None] * s_[upd][:, None, :]
-        fresh[idx] = ~good | (not broyden)
+        if broyden:
+            # Broyden's update of the Jacobian of every turn that moved
+            s_ = zt - za
+            y_ = rt - ra
+            ss = np.einsum("ni,ni->n", s_, s_)
+            upd = move & (ss > 0)
+            corr = (y_ - np.einsum("nij,nj->ni", J[idx], s_)) / np.where(upd, ss, 1.0)[:, None]
+            J[idx[upd]] += corr[upd][:, :, None] * s_[upd][:, None, :]
+            exact[idx] &= ~move
+            fresh[idx] = ~good
+        else:
+            # a full step brought the Jacobian at its point; any other turn needs one
+            took = move & full_step
+            J[idx[took]] = Jt[took]
+            exact[idx] = took | (exact[idx] & ~move)
+            fresh[idx] = True
+        if details:
+            det_of[idx[move]], det_row[idx[move]] = cand_of[move], cand_row[move]
         z[idx] = np.where(move[:, None], zt, za)
         res[idx] = np.where(move[:, None], rt, ra)
         norm[idx] = np.where(move, nt, na)
@@ -607,7 +742,8 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
         ok &= ~((since_best > 4) & (norm > 1e-6))
     x, Vout = unpack(z, np.arange(n))
     conv = ok & (norm <= max(tol * 100, 1e-9))
-    return _Batch(np.column_stack([x, Vout]), norm, iters, conv)
+    return _Batch(np.column_stack([x, Vout]), norm, iters, conv,
+                  _gather_details(dets, det_of, det_row) if details else None)
 
 
 # --------------------------------------------------------------------------------------------
@@ -833,12 +969,11 @@ def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None,
     d = np.full(R.shape, _direction(turn))
     if speed is not None:
         V = np.broadcast_to(np.asarray(speed, dtype=float), R.shape).copy()
-        b = newton(vd, R, d, V=V, bank=bank, broyden=broyden)
+        b = newton(vd, R, d, V=V, bank=bank, broyden=broyden, details=True)
     else:
         phi = np.broadcast_to(np.asarray(roll, dtype=float), R.shape).copy()
-        b = newton(vd, R, d, phi=phi, bank=bank, broyden=broyden)
-    _, det = evaluate(vd, b.x[:, :-1], R, b.x[:, -1], d, bank)
-    return b, det, R, d, vd
+        b = newton(vd, R, d, phi=phi, bank=bank, broyden=broyden, details=True)
+    return b, b.details, R, d, vd
 
 
 def _check_inputs(radius, speed, roll, bank):
@@ -895,10 +1030,10 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
         # follow the branch up from a slow, surely held turn
         x = _continue_to(vd, radius, speed, turn, bank)
         if x is not None:
-            b = newton(vd, R, d, V=np.array([float(speed)]), x0=x, bank=bank, broyden=False)
-            _, det = evaluate(vd, b.x[:, :-1], R, b.x[:, -1], d, bank)
-            out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0,
-                          bank=bank)
+            b = newton(vd, R, d, V=np.array([float(speed)]), x0=x, bank=bank, broyden=False,
+                       details=True)
+            out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d,
+                          b.details, 0, bank=bank)
     if not out.ok:
         limit = out.limit
         v_target = out.speed if speed is not None else math.sqrt(
@@ -965,11 +1100,10 @@ def _continue_to(vd, radius, V, turn, bank=0.0, step=1.15):
 def _feasible_at(vd, radius, V, turn, x0=None, bank=0.0):
     R = np.array([float(radius)])
     d = np.array([_direction(turn)])
-    b = newton(vd, R, d, V=np.array([float(V)]), x0=x0, bank=bank, broyden=False)
+    b = newton(vd, R, d, V=np.array([float(V)]), x0=x0, bank=bank, broyden=False, details=True)
     if not b.converged[0]:
         return False, None, None
-    _, det = evaluate(vd, b.x[:, :-1], R, b.x[:, -1], d, bank)
-    ok, limit = _feasibility(vd, b.x[:, :-1], det, 0, float(d[0]))
+    ok, limit = _feasibility(vd, b.x[:, :-1], b.details, 0, float(d[0]))
     return ok, b.x[:, :-1], limit
 
 

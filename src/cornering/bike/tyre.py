@@ -902,6 +902,46 @@ def tyre_forces_kernel(p: TyreParams, split: bool = False):
 
 
 # --------------------------------------------------------------------------------------------------
+# Array entry point for the steady solver's batched evaluation: the same formulas.
+# --------------------------------------------------------------------------------------------------
+
+
+def tyre_moments_arrays(p: TyreParams, slip, camber, load, fx, wheel_radius: float,
+                        rolling_radius) -> tuple:
+    """Lateral force and every moment of one tyre over a batch, for float arrays only.
+
+    The formulas of :func:`lateral_force`, :func:`aligning_moment`, :func:`twisting_moment`
+    and :func:`rolling_resistance_moments` in one call, without their per-call type dispatch
+    (the steady solver evaluates a few states at a time, where that dispatch is a fifth of
+    the cost).
+
+    Parameters
+    ----------
+    p : TyreParams
+        Tyre parameters.
+    slip, camber, load, fx, rolling_radius : ndarray
+        Slip angle λ [rad], camber γ [rad], normal load N [N], longitudinal force F_x [N] and
+        rolling radius [m], arrays of one shape.
+    wheel_radius : float
+        The wheel's outer radius r = ρ + t [m].
+
+    Returns
+    -------
+    tuple
+        ``(F_y [N], aligning moment [N·m], twisting moment [N·m], M_y [N·m], M_z [N·m])``,
+        the last two the rolling-resistance moment about the tyre's lateral axis and its
+        normal, as :func:`rolling_resistance_moments`.
+    """
+    fy = _lateral_force_impl(p, slip, camber, load, fx, _NUMPY)
+    m_align = -_trail_impl(p, slip, _NUMPY) * fy
+    m_twist = _twisting_impl(p, camber, load, _NUMPY)
+    m_lat, m_norm = _rolling_resistance_impl(p.rolling_resistance,
+                                             p.rolling_resistance_model == SHIFTED_NORMAL,
+                                             wheel_radius, _NUMPY, load, camber, rolling_radius)
+    return fy, m_align, m_twist, m_lat, m_norm
+
+
+# --------------------------------------------------------------------------------------------------
 # Complex-step entry point: the same formulas on complex arrays (cornering.bike.dynamics).
 # --------------------------------------------------------------------------------------------------
 

@@ -37,24 +37,28 @@ class Contact(NamedTuple):
     rolling_radius: np.ndarray  #: rho + t cos γ [m]
 
 
-def dot(a, b):
-    """Dot product along the last axis of (..., 3) arrays."""
+def _einsum_dot(a, b):
     return np.einsum("...i,...i->...", a, b)
+
+
+#: numpy's vector-dot ufunc where there is one (numpy 2), about 2.5 times faster on small arrays
+_vecdot = getattr(np, "vecdot", _einsum_dot)
+
+
+def dot(a, b):
+    """Dot product along the last axis of real (..., 3) arrays (broadcast)."""
+    return _vecdot(a, b)
 
 
 def cross(a, b):
     """Cross product along the last axis; several times faster than np.cross on (n, 3) rows."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
     out[..., 0] = a1 * b2 - a2 * b1
     out[..., 1] = a2 * b0 - a0 * b2
     out[..., 2] = a0 * b1 - a1 * b0
     return out
-
-
-def _unit(v):
-    return v / np.sqrt(dot(v, v))[..., None]
 
 
 def torus_contact(centre, axis, rho, t, normal) -> Contact:
@@ -67,15 +71,24 @@ def torus_contact(centre, axis, rho, t, normal) -> Contact:
     rho, t : float or array_like
         Torus centre-circle radius and crown radius [m].
     """
-    centre, axis, normal = (np.asarray(v, dtype=float) for v in (centre, axis, normal))
-    na = dot(normal, axis)
-    v = normal - na[..., None] * axis
-    u = -_unit(v)
-    point = centre + np.asarray(rho)[..., None] * u - np.asarray(t)[..., None] * normal
-    f = _unit(cross(axis, normal))
-    lat = cross(normal, f)
-    camber = np.arcsin(np.clip(-na, -1.0, 1.0))
+    centre = np.asarray(centre, dtype=float)
+    axis = np.asarray(axis, dtype=float)
+    normal = np.asarray(normal, dtype=float)
+    na = dot(normal, axis)[..., None]
+    v = normal - na * axis
+    # |v| = |a × n| = sqrt(1 − (n·a)²) for unit a and n: one norm serves u, f and l
+    inv = 1.0 / np.sqrt(dot(v, v))[..., None]
+    u = -v * inv
+    point = centre + _column(rho) * u - _column(t) * normal
+    f = cross(axis, normal) * inv
+    lat = (axis - na * normal) * inv      # n × (a × n) = a − (n·a) n
+    camber = np.arcsin(np.minimum(np.maximum(-na[..., 0], -1.0), 1.0))    # np.clip, cheaper
     return Contact(point, u, f, lat, camber, rho + t * np.cos(camber))
+
+
+def _column(r):
+    """A radius (float or array (...)) ready to scale vectors (..., 3)."""
+    return r if isinstance(r, float) else np.asarray(r)[..., None]
 
 
 def torus_contact_scalar(centre, axis, rho: float, t: float, normal):
