@@ -7,6 +7,8 @@ Usage::
     python benchmarks/bench.py --modes    # only the modes (dynamic model)
     python benchmarks/bench.py --quick    # naive map loop on a quarter of the grid; one
                                           # repeat of each simulated settle
+    python benchmarks/bench.py --solver-baseline REV   # one solve and the map against REV's
+                                          # (default: the solver before issue 17 target 4)
     python benchmarks/bench.py --crossval # one cross-validation scenario, with the held-point
                                           # error-budget comparison and with the old one
     python benchmarks/bench.py --cli      # only the command line's start-up
@@ -46,23 +48,99 @@ def timed(fn, repeat=5):
     return statistics.median(walls), statistics.median(cpus), out
 
 
-def bench_solver(quick: bool):
+#: The solver before issue 17's target 4 (one solve under 2 ms): the same-run baseline of
+#: :func:`bench_solver`, exported with ``git archive`` as benchmarks/overall.py does.
+SOLVER_BASELINE = "c16fc01"
+
+_SOLVE_TIMER = """
+import statistics, sys, time
+from cornering.bike.params import load_bike
+from cornering.bike.steady import solve_turn
+from cornering.bike.maps import compute_map
+bike = load_bike("motorcycle1")
+solve_turn(bike, 50.0, 20.0)
+one = []
+for _ in range(7):
+    t0 = time.perf_counter()
+    for _ in range(20):
+        solve_turn(bike, 50.0, 20.0)
+    one.append((time.perf_counter() - t0) / 20)
+maps = []
+for _ in range(int(sys.argv[1])):
+    t0 = time.perf_counter()
+    compute_map(bike, n_radius=60, n_speed=60)
+    maps.append(time.perf_counter() - t0)
+print(min(one), statistics.median(maps) if maps else 0.0)
+"""
+
+
+def _solver_against_baseline(rev: str, rounds: int, map_repeat: int):
+    """One solve and one 60 x 60 map, today's code against ``rev``'s, in alternating
+    subprocesses (baseline, today, ...): medians over ``rounds`` of (one solve [s], map [s])
+    for each, or None when ``rev`` cannot be exported."""
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from overall import ROOT, export
+
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            old_src = export(rev, Path(tmp)) / "src"
+        except SystemExit as e:
+            print(f"  (no same-run baseline: {e})")
+            return None
+        out = {"baseline": [], "today": []}
+        for _ in range(rounds):
+            for name, src in (("baseline", old_src), ("today", ROOT / "src")):
+                env = dict(os.environ, PYTHONPATH=str(src))
+                p = subprocess.run([sys.executable, "-c", _SOLVE_TIMER, str(map_repeat)],
+                                   env=env, capture_output=True, text=True, check=True)
+                out[name].append(tuple(float(v) for v in p.stdout.split()))
+    return {k: tuple(statistics.median(col) for col in zip(*v)) for k, v in out.items()}
+
+
+def bench_solver(quick: bool, baseline: str = SOLVER_BASELINE):
+    from cornering.bike import steady
     from cornering.bike.maps import compute_map
     from cornering.bike.params import load_bike
     from cornering.bike.steady import max_feasible_speed, solve_turn
 
     bike = load_bike("motorcycle1")
     t_one, _, res = timed(lambda: solve_turn(bike, 50.0, 20.0), repeat=9)
-    print(f"one solve (Motorcycle 1, R = 50 m, V = 20 m/s): {t_one * 1e3:.1f} ms "
-          f"({res.iterations} Newton iterations, residual {res.residual:.1e})")
+    calls = []
+    evaluate = steady.evaluate
+    steady.evaluate = lambda *a, **k: calls.append(a[1].shape[0]) or evaluate(*a, **k)
+    try:
+        solve_turn(bike, 50.0, 20.0)
+    finally:
+        steady.evaluate = evaluate
+    t_eval, _, _ = timed(lambda: evaluate(*_evaluate_args(steady, bike, res, 10)), repeat=9)
+    print(f"one solve (Motorcycle 1, R = 50 m, V = 20 m/s): {t_one * 1e3:.2f} ms "
+          f"({res.iterations} Newton iterations, residual {res.residual:.1e}; {len(calls)} "
+          f"evaluations of {max(calls)} states at most, one of 10 states "
+          f"{t_eval * 1e3:.2f} ms: {t_one / t_eval:.1f} evaluations' worth; target < 2 ms)")
+    if baseline:
+        r = _solver_against_baseline(baseline, 2 if quick else 3, 1 if quick else 3)
+        if r:
+            (o1, om), (n1, nm) = r["baseline"], r["today"]
+            print(f"  against {baseline} in the same run (alternating processes): one solve "
+                  f"{n1 * 1e3:.2f} ms against {o1 * 1e3:.2f} ms ({n1 / o1:.2f}x), the 60 x 60 "
+                  f"map {nm:.3f} s against {om:.3f} s ({nm / om:.2f}x)")
     from cornering.bike.steady import solve_batch
     t_b, _, (b, *_rest) = timed(lambda: solve_batch(bike, 50.0, speed=20.0, broyden=True),
                                 repeat=9)
     t_n, _, (bn, *_rest) = timed(lambda: solve_batch(bike, 50.0, speed=20.0, broyden=False),
                                  repeat=9)
-    print(f"  the Newton core of one turn: full Newton {t_n * 1e3:.1f} ms "
-          f"({int(bn.iterations[0])} iterations) against Broyden's updates {t_b * 1e3:.1f} ms "
-          f"({int(b.iterations[0])} iterations): {t_b / t_n:.2f}x")
+    t_g, _, (bg, *_rest) = timed(lambda: solve_batch(bike, 50.0, speed=20.0, broyden=False,
+                                                     slip_guess=True), repeat=9)
+    print(f"  the Newton core of one turn from the maps' first guess: full Newton "
+          f"{t_n * 1e3:.2f} ms ({int(bn.iterations[0])} iterations) against Broyden's updates "
+          f"{t_b * 1e3:.2f} ms ({int(b.iterations[0])} iterations): {t_b / t_n:.2f}x; from the "
+          f"single turns' guess with the tyres' slips {t_g * 1e3:.2f} ms "
+          f"({int(bg.iterations[0])} iterations)")
 
     t_map, c_map, m = timed(lambda: compute_map(bike, n_radius=60, n_speed=60), repeat=5)
     radii, speeds = m.radius, m.speed
@@ -90,6 +168,14 @@ def bench_solver(quick: bool):
     print(f"  speed-up of the vectorised map over the per-point solver: {t_naive / t_map:.0f}x")
     print(f"  one map costs as much as {t_map / t_one:.0f} single solves; where the grip limit "
           f"lies inside the grid, the two paths' limit speeds agree to {agree:.1e} (relative)")
+
+
+def _evaluate_args(steady, bike, res, n):
+    """Arguments of ``steady.evaluate`` for ``n`` copies of the solved turn ``res``."""
+    vd = steady.VehicleData.from_bike(bike)
+    b, *_ = steady.solve_batch(bike, res.radius, speed=res.speed, vd=vd)
+    x = np.repeat(b.x[:, :-1], n, axis=0)
+    return vd, x, np.full(n, res.radius), np.full(n, res.speed), np.ones(n), 0.0
 
 
 def bench_modes(quick: bool):
@@ -555,6 +641,9 @@ def main():
     ap.add_argument("--envelope", type=int, default=0, metavar="N",
                     help="pass rates of N random turns per seed motorcycle")
     ap.add_argument("--jobs", type=int, default=2, help="processes of --settle and --envelope")
+    ap.add_argument("--solver-baseline", default=SOLVER_BASELINE, metavar="REV",
+                    help="commit whose one solve and map are timed in the same run (default "
+                    f"{SOLVER_BASELINE}, before issue 17 target 4); '' for none")
     ap.add_argument("--overall", action="store_true",
                     help="also the time to a verdict against a baseline commit "
                     "(benchmarks/overall.py)")
@@ -572,7 +661,7 @@ def main():
     if a.modes:
         bench_modes(a.quick)
         return
-    bench_solver(a.quick)
+    bench_solver(a.quick, a.solver_baseline)
     bench_cli()
     bench_modes(a.quick)
     if a.sim:

@@ -289,3 +289,26 @@ def test_radial_compliance_lowers_the_wheels_by_load_over_stiffness(venox):
         assert d_stiff == pytest.approx(d_soft * k / k_stiff, rel=0.02)
     # a softer tyre is a thinner one: less roll at high lean (docs/simulation-findings.md §4)
     assert soft.roll < rigid.roll
+
+
+@pytest.mark.parametrize("name", ["venox", "benchmark_bicycle"])
+def test_newton_details_and_first_guesses(name):
+    """Newton's details are evaluate's at its solutions; the single turns' first guess (with
+    the tyres' slips) reaches the maps' solutions, in fewer full-Newton iterations."""
+    bike = load_bike(name)
+    R = np.array([15.0, 40.0, 150.0, 30.0])
+    V = np.array([6.0, 12.0, 25.0, 9.0])
+    for broyden in (True, False):
+        for bank in (0.0, 0.08):
+            b, det, RR, d, vd = solve_batch(bike, R, speed=V, broyden=broyden, bank=bank)
+            _, ref = evaluate(vd, b.x[:, :-1], RR, b.x[:, -1], d, bank)
+            assert det["kin"]["fc"].point.shape == ref["kin"]["fc"].point.shape
+            for key in ("slip_f", "fy_r", "F_f", "M_r", "drive_torque", "spin_f"):
+                np.testing.assert_allclose(det[key], ref[key], rtol=1e-13, atol=1e-13)
+            np.testing.assert_allclose(det["kin"]["fc"].point, ref["kin"]["fc"].point,
+                                       rtol=1e-13, atol=1e-13)
+            g, *_ = solve_batch(bike, R, speed=V, broyden=False, bank=bank, slip_guess=True)
+            assert b.converged.all() and g.converged.all()
+            np.testing.assert_allclose(g.x, b.x, rtol=1e-8, atol=1e-8)
+            if not broyden:
+                assert np.all(g.iterations <= b.iterations)

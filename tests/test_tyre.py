@@ -678,3 +678,27 @@ def test_fast_kernel_edge_cases():
                  (1.5, 1.4, 1e5, -3.0), (0.1, 0.0, 1000, 0)):
         _assert_kernel_matches(FRONT, kernel, *args)
     assert kernel(0.05, 0.6, -5.0, 0.01) == (0.0, 0.0, 0.0)
+
+
+def test_lateral_slip_inverts_lateral_force_on_the_rising_branch():
+    """The solver's first guess uses the inverse; beyond the peak force it gives the peak slip."""
+    from cornering.bike.tyre import lateral_slip, tyre_moments_arrays
+    rng = np.random.default_rng(3)
+    for p in (FRONT, REAR):
+        gam = rng.uniform(-0.9, 0.9, 500)
+        load = rng.uniform(50.0, 3000.0, 500)
+        fx = rng.uniform(-0.6, 0.6, 500) * load
+        top, bottom = peak_slip(p, gam, load, fx), -peak_slip(p, -gam, load, fx)
+        lam = bottom + (top - bottom) * rng.uniform(0.01, 0.99, 500)
+        fy = lateral_force(p, lam, gam, load, fx)
+        np.testing.assert_allclose(lateral_slip(p, fy, gam, load, fx), lam, rtol=0, atol=1e-12)
+        assert lateral_slip(p, 1e6, 0.3, 1000.0) == pytest.approx(peak_slip(p, 0.3, 1000.0),
+                                                                 rel=1e-12)
+        # the solver's one-call entry point is the same laws
+        rr = rng.uniform(0.2, 0.35, 500)
+        fy2, m_al, m_tw, m_lat, m_norm = tyre_moments_arrays(p, lam, gam, load, fx, 0.3, rr)
+        assert np.array_equal(fy2, fy)
+        assert np.array_equal(m_al, aligning_moment(p, lam, fy))
+        assert np.array_equal(m_tw, twisting_moment(p, gam, load))
+        ref = rolling_resistance_moments(p, load, gam, 0.3, rr)
+        assert np.array_equal(m_lat, ref[0]) and np.array_equal(m_norm, ref[1])

@@ -453,10 +453,25 @@ def evaluate(vd: VehicleData, x, R, V, d, bank=0.0):
 # Newton on many turns at once
 # --------------------------------------------------------------------------------------------
 
-def _initial_guess(vd: VehicleData, R, V, d, phi=None):
+def _initial_guess(vd: VehicleData, R, V, d, phi=None, bank=0.0, slips: bool = False):
+    """First guess of the state of turns (R, V) (arrays (n,)), internal signs.
+
+    The knife-edge roll with a thick-tyre correction (or the roll given), the static loads,
+    and the centripetal force shared as the static loads. The steer is the path's turn
+    between the contacts, L/R.
+
+    With ``slips``, a closer start for Newton: each tyre's share of the centripetal force is
+    taken in the road plane (of a banked road, too), and for a tyre law the slip that gives
+    it at a camber equal to the roll relative to the road is found from the law's inverse.
+    The rear slip is then the yaw offset; the front wheel's heading on the ground is the
+    path's turn between the contacts plus the front slip less the rear's, reached by a steer
+    δ with heading δ cos ε / cos φ (caster ε); the drive force also overcomes the lateral
+    forces' components against the motion.
+    """
     n = R.shape[0]
     x = np.zeros((n, vd.n_unknowns))
-    phi0 = np.arctan(V ** 2 / (vd.g * R)) if phi is None else phi
+    knife_edge = np.arctan(V ** 2 / (vd.g * R))
+    phi0 = knife_edge if phi is None else phi
     # thick-tyre correction of the knife-edge roll (docs/model.md limit check)
     total_com = (vd.m_f * vd.c_f + vd.m_r * vd.c_r) / vd.mass
     t = 0.5 * (vd.t_f + vd.t_r)
@@ -475,6 +490,22 @@ def _initial_guess(vd: VehicleData, R, V, d, phi=None):
     else:
         x[:, 6] = vd.tyre_r.rolling_resistance * x[:, 5]
         x[:, 7] = -vd.tyre_f.rolling_resistance * x[:, 4]
+    if not slips:
+        return x
+    slip_f = slip_r = 0.0
+    # lateral over normal force in the road plane, as for a point mass on the banked road
+    grip = d * np.tan(knife_edge - bank)
+    if vd.ideal:
+        x[:, IDX["fy_f"]] = grip * x[:, 4]
+        x[:, IDX["fy_r"]] = grip * x[:, 5]
+    else:
+        camber = d * (phi0 - bank)
+        slip_r = tl.lateral_slip(vd.tyre_r, grip * x[:, 5], camber, x[:, 5], x[:, 6])
+        slip_f = tl.lateral_slip(vd.tyre_f, grip * x[:, 4], camber, x[:, 4], x[:, 7])
+        x[:, 6] -= x[:, 7] - grip * (x[:, 5] * np.sin(slip_r) + x[:, 4] * np.sin(slip_f))
+    x[:, 0] = slip_r
+    heading = d * np.arctan(vd.wheelbase / R) + slip_f - slip_r
+    x[:, 2] = np.arctan(np.tan(heading) * np.cos(phi0) / abs(vd.axis[2]))
     return x
 
 
@@ -497,15 +528,27 @@ def _map_details(fn, *trees):
     return fn(*trees)
 
 
+def _take_rows(tree, rows):
+    """The rows ``rows`` (an index array or a slice) of every array of details ``tree``."""
+    if isinstance(tree, np.ndarray):
+        return tree[rows] if tree.ndim else tree
+    if isinstance(tree, dict):
+        return {k: _take_rows(v, rows) for k, v in tree.items()}
+    if isinstance(tree, tuple):
+        return type(tree)(*[_take_rows(v, rows) for v in tree])
+    return tree
+
+
 def _gather_details(dets, which, rows):
     """The details of each turn from the evaluation ``dets[which[i]]``, row ``rows[i]``."""
-    sources = np.unique(which)
-    if sources.size == 1:
+    if not which.size:
+        return _take_rows(dets[0], rows)
+    if which.size == 1 or (which == which[0]).all():
         take = rows
         if rows.size and rows[-1] - rows[0] == rows.size - 1 and np.all(rows[1:] > rows[:-1]):
             take = slice(rows[0], rows[-1] + 1)             # consecutive rows: views
-        return _map_details(lambda a: a[take] if isinstance(a, np.ndarray) and a.ndim else a,
-                            dets[sources[0]])
+        return _take_rows(dets[which[0]], take)
+    sources = np.unique(which)
     parts = [np.nonzero(which == k)[0] for k in sources]
     back = np.argsort(np.concatenate(parts))
 
@@ -564,7 +607,8 @@ def _peak_residual(vd: VehicleData, x, det, d, side):
 
 
 def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter=40,
-           bank=None, peak=None, broyden: bool = True, details: bool = False) -> _Batch:
+           bank=None, peak=None, broyden: bool = True, details: bool = False,
+           slip_guess: bool = False) -> _Batch:
     """Solve many turns at once: damped Newton, with Broyden updates of the Jacobian or without.
 
     Exactly one of ``V`` (speed [m/s], arrays (n,)) or ``phi`` (into-turn roll [rad]) is given.
@@ -578,17 +622,20 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
     With ``broyden`` (the default, for maps) later iterations update it by Broyden's rank-one
     secant formula, which costs no extra evaluation; a turn whose Broyden step fails to reduce
     its residual gets a fresh finite-difference Jacobian and a backtracking line search instead.
-    Without it every iteration has the Jacobian at its iterate (full Newton): for one turn
-    about 5 iterations instead of 12. A batched evaluation of a few turns costs about as much as
-    one of a single turn, so every trial point is evaluated with its perturbations, and a full
-    step that is accepted brings the next iteration's Jacobian with it; only a step cut back by
-    the line search needs a Jacobian of its own. The single-turn calls (:func:`solve_turn` and
-    its continuations) use full Newton.
+    Without it every iteration has the Jacobian at its iterate (full Newton), in fewer
+    iterations than Broyden's. A batched evaluation of a few turns costs about as much as one
+    of a single turn, so every trial point is evaluated with its perturbations, and a full step
+    that is accepted brings the next iteration's Jacobian with it; only a step cut back by the
+    line search needs a Jacobian of its own. The single-turn calls (:func:`solve_turn` and its
+    continuations) use full Newton.
     Every decision is taken turn by turn, so a turn's iterates do not depend on which other
     turns share the batch: a map split into chunks gives the same answers.
 
     With ``details`` the result also carries :func:`evaluate`'s details at the final states,
-    taken from the evaluations Newton made, with no further evaluation.
+    taken from the evaluations Newton made, with no further evaluation. With ``slip_guess``
+    (and no ``x0``) the first guess includes the tyres' slips (:func:`_initial_guess`): the
+    single-turn calls use it; maps keep the plain guess, on which their grid, hole filling
+    and limit search were tuned.
     """
     free_speed = V is None
     R = np.asarray(R, dtype=float)
@@ -598,12 +645,14 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
     if free_speed:
         phi = np.asarray(phi, dtype=float)
         V = np.sqrt(vd.g * R * np.tan(np.abs(phi)))
-        x = _initial_guess(vd, R, V, d, phi=phi) if x0 is None else x0.copy()
+        x = (_initial_guess(vd, R, V, d, phi=phi, bank=bank, slips=slip_guess) if x0 is None
+             else x0.copy())
         z = x.copy()
         z[:, IDX["phi"]] = V                    # the speed takes the roll's slot
     else:
         V = np.asarray(V, dtype=float)
-        x = _initial_guess(vd, R, V, d) if x0 is None else x0.copy()
+        x = (_initial_guess(vd, R, V, d, bank=bank, slips=slip_guess) if x0 is None
+             else x0.copy())
         z = np.column_stack([x, V]) if peak is not None else x
     nx = vd.n_unknowns
 
@@ -629,31 +678,31 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
     def F(zz, idx, copies=1):
         """Residuals and details of states ``zz`` for the turns ``idx`` (stacked ``copies``
         times)."""
-        idx = np.tile(idx, copies)
+        if copies > 1:
+            idx = np.tile(idx, copies)
         xx, VV = unpack(zz, idx)
         r, det = evaluate(vd, xx, R[idx], VV, d[idx], bank[idx])
         if peak is None:
             return r, det
         return np.column_stack([r, _peak_residual(vd, xx, det, d[idx], peak[idx])]), det
 
-    steps = np.diag(h)[:, None, :]          # perturbation j adds h_j to variable j
+    # the perturbations: copy j + 1 of a state adds h_j to its variable j; copy 0 is the state
+    shifts = np.concatenate([np.zeros((1, nu)), np.diag(h)])[:, None, :]
+    h_col = h[:, None, None]
 
     def fd_jacobian(zz, rr, idx):
         """Forward-difference Jacobians at ``zz``, whose residuals ``rr`` are known."""
-        zp = np.tile(zz, (nu, 1))
-        zp.reshape(nu, idx.size, nu)[:] += steps
+        zp = (zz[None] + shifts[1:]).reshape(-1, nu)
         rp = F(zp, idx, copies=nu)[0].reshape(nu, idx.size, nu)
-        return np.transpose((rp - rr[None]) / h[:, None, None], (1, 2, 0))
+        return np.transpose((rp - rr[None]) / h_col, (1, 2, 0))
 
     def F_and_jacobian(zz, idx):
         """Residuals at ``zz``, their forward-difference Jacobians and the details of the
         unperturbed rows, in one batched evaluation."""
-        m = idx.size
-        zp = np.tile(zz, (nu + 1, 1))
-        zp.reshape(nu + 1, m, nu)[1:] += steps
+        zp = (zz[None] + shifts).reshape(-1, nu)
         rp, det = F(zp, idx, copies=nu + 1)
-        rp = rp.reshape(nu + 1, m, nu)
-        return rp[0], np.transpose((rp[1:] - rp[0][None]) / h[:, None, None], (1, 2, 0)), det
+        rp = rp.reshape(nu + 1, idx.size, nu)
+        return rp[0], np.transpose((rp[1:] - rp[0][None]) / h_col, (1, 2, 0)), det
 
     n = R.shape[0]
     iters = np.zeros(n, dtype=int)
@@ -673,31 +722,33 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
             break
         idx = np.nonzero(active)[0]
         za, ra, na = z[idx], res[idx], norm[idx]
-        need = fresh[idx] & ~exact[idx]
-        if need.any():
-            J[idx[need]] = fd_jacobian(za[need], ra[need], idx[need])
-            exact[idx[need]] = True
+        stale = idx[fresh[idx] & ~exact[idx]]
+        if stale.size:
+            J[stale] = fd_jacobian(z[stale], res[stale], stale)
+            exact[stale] = True
         fd = exact[idx]                   # this iteration's Jacobian is at the iterate
         step = _solve_steps(J[idx], ra)
         # limit the attitude part of the step to keep Newton in the physical basin
         ang = np.maximum.reduce(np.abs(step[:, :4]), axis=1)
-        step *= np.where(ang > 0.2, 0.2 / np.maximum(ang, 1e-300), 1.0)[:, None]
-        t = np.ones(idx.size)
+        big = ang > 0.2
+        if big.any():
+            step[big] *= (0.2 / ang[big])[:, None]
         zt = za + step
         if broyden:
             rt, det = F(zt, idx)
         else:
             rt, Jt, det = F_and_jacobian(zt, idx)
         nt = _norms(rt)
-        good = np.isfinite(nt) & (nt < na * (1 - 1e-4 * t) + 1e-14)
-        full_step = good.copy()           # taken without a cut: zt is the first trial
+        good = np.isfinite(nt) & (nt < na * (1 - 1e-4) + 1e-14)
         if details:
             dets.append(det)
             cand_of, cand_row = np.full(idx.size, len(dets) - 1), np.arange(idx.size)
         # backtracking only for steps from a fresh Jacobian; a failed Broyden step is retried
         # from a fresh Jacobian at the next iteration
+        retry = np.nonzero(fd & ~good)[0]
+        full_step = good.copy() if retry.size else good   # zt is the first trial
+        t = np.ones(idx.size)
         for _ls in range(8):
-            retry = np.nonzero(fd & ~good)[0]
             if retry.size == 0:
                 break
             t[retry] *= 0.5
@@ -709,8 +760,10 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
             if details:
                 dets.append(det)
                 cand_of[retry], cand_row[retry] = len(dets) - 1, np.arange(retry.size)
+            retry = np.nonzero(fd & ~good)[0]
         finite = np.isfinite(nt)
         move = np.where(fd, finite, good)
+        moved = move.all()
         if broyden:
             # Broyden's update of the Jacobian of every turn that moved
             s_ = zt - za
@@ -724,22 +777,31 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
         else:
             # a full step brought the Jacobian at its point; any other turn needs one
             took = move & full_step
-            J[idx[took]] = Jt[took]
+            if took.all():
+                J[idx] = Jt
+            else:
+                J[idx[took]] = Jt[took]
             exact[idx] = took | (exact[idx] & ~move)
             fresh[idx] = True
         if details:
             det_of[idx[move]], det_row[idx[move]] = cand_of[move], cand_row[move]
-        z[idx] = np.where(move[:, None], zt, za)
-        res[idx] = np.where(move[:, None], rt, ra)
-        norm[idx] = np.where(move, nt, na)
-        ok[idx] &= ~(fd & ~finite)
+        if moved:
+            z[idx], res[idx], norm[idx] = zt, rt, nt
+        else:
+            z[idx] = np.where(move[:, None], zt, za)
+            res[idx] = np.where(move[:, None], rt, ra)
+            norm[idx] = np.where(move, nt, na)
+        if not finite.all():
+            ok[idx] &= ~(fd & ~finite)
         iters[idx] += 1
         # give up on turns that stall (no steady solution nearby): the best residual has not
         # halved in five iterations
-        improved = norm[idx] < 0.5 * best[idx]
-        best[idx] = np.where(improved, norm[idx], best[idx])
-        since_best[idx] = np.where(improved, 0, since_best[idx] + 1)
-        ok &= ~((since_best > 4) & (norm > 1e-6))
+        now = norm[idx]
+        improved = now < 0.5 * best[idx]
+        best[idx[improved]] = now[improved]
+        since_best[idx] += 1
+        since_best[idx[improved]] = 0
+        ok[idx] &= ~((since_best[idx] > 4) & (now > 1e-6))
     x, Vout = unpack(z, np.arange(n))
     conv = ok & (norm <= max(tol * 100, 1e-9))
     return _Batch(np.column_stack([x, Vout]), norm, iters, conv,
@@ -958,21 +1020,26 @@ def _direction(turn: str) -> float:
 
 
 def solve_batch(bike: Bike, radius, speed=None, roll=None, turn="left", vd=None, bank=0.0,
-                tyre_stiffness=None, broyden: bool = True):
+                tyre_stiffness=None, broyden: bool = True, slip_guess: bool = False):
     """Solve many turns at once: arrays of radius [m] and speed [m/s] (or into-turn roll [rad]).
 
-    Returns ``(x_full (n, 10) with the speed last, residual norms, iterations, converged,
-    details)`` in internal signs: the fast path for maps. See :func:`solve_turn` for one turn.
+    Returns ``(batch, details, R, d, vd)``: Newton's result (``batch.x`` (n, unknowns + 1)
+    with the speed last, its residual norms, iterations and convergence), :func:`evaluate`'s
+    details at the solutions, the radii, the turn directions and the vehicle data, in
+    internal signs. ``broyden`` and ``slip_guess`` as :func:`newton`'s. See
+    :func:`solve_turn` for one turn.
     """
     vd = vd or VehicleData.from_bike(bike, tyre_stiffness)
     R = np.atleast_1d(np.asarray(radius, dtype=float))
     d = np.full(R.shape, _direction(turn))
     if speed is not None:
         V = np.broadcast_to(np.asarray(speed, dtype=float), R.shape).copy()
-        b = newton(vd, R, d, V=V, bank=bank, broyden=broyden, details=True)
+        b = newton(vd, R, d, V=V, bank=bank, broyden=broyden, details=True,
+                   slip_guess=slip_guess)
     else:
         phi = np.broadcast_to(np.asarray(roll, dtype=float), R.shape).copy()
-        b = newton(vd, R, d, phi=phi, bank=bank, broyden=broyden, details=True)
+        b = newton(vd, R, d, phi=phi, bank=bank, broyden=broyden, details=True,
+                   slip_guess=slip_guess)
     return b, b.details, R, d, vd
 
 
@@ -1022,7 +1089,7 @@ def solve_turn(bike: Bike, radius: float, speed: float | None = None, roll: floa
     if tyre_stiffness is not None:
         limits.check_tyre_stiffness(tyre_stiffness)
     b, det, R, d, vd = solve_batch(bike, radius, speed=speed, roll=roll, turn=turn, bank=bank,
-                                   broyden=False,
+                                   broyden=False, slip_guess=True,
                                    tyre_stiffness=tyre_stiffness)
     out = _result(bike, vd, b.x, b.residual, b.iterations, b.converged, R, d, det, 0, bank=bank)
     if not out.ok and speed is not None and not _beyond_grip(vd, radius, speed, bank):
@@ -1100,7 +1167,8 @@ def _continue_to(vd, radius, V, turn, bank=0.0, step=1.15):
 def _feasible_at(vd, radius, V, turn, x0=None, bank=0.0):
     R = np.array([float(radius)])
     d = np.array([_direction(turn)])
-    b = newton(vd, R, d, V=np.array([float(V)]), x0=x0, bank=bank, broyden=False, details=True)
+    b = newton(vd, R, d, V=np.array([float(V)]), x0=x0, bank=bank, broyden=False, details=True,
+               slip_guess=True)
     if not b.converged[0]:
         return False, None, None
     ok, limit = _feasibility(vd, b.x[:, :-1], b.details, 0, float(d[0]))

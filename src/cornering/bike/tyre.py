@@ -443,6 +443,43 @@ def lateral_force(p: TyreParams, slip, camber, load, fx=0.0):
     return _lateral_force_impl(p, *_arrays(slip, camber, load, fx), _NUMPY)
 
 
+def _lateral_slip_impl(p: TyreParams, fy, camber, load, fx, m):
+    n, c_lambda, d0, d0_div, e = _lateral_coefficients(p, camber, load, fx, m)
+    sv0 = p.d6 * n * camber
+    q = m.minimum(m.maximum((fy / e - sv0) / d0_div, -1.0), 1.0)     # sin(C arctan X)
+    x = m.tan(m.asin(q) / p.shape_c)
+    return e * (p.shape_c * d0_div * x + sv0 * e) / c_lambda - p.camber_ratio * camber
+
+
+def lateral_slip(p: TyreParams, fy, camber, load, fx=0.0):
+    """Slip angle that gives the lateral force ``fy``: the inverse of :func:`lateral_force`.
+
+    On the rising branch, between the force's two extrema; a force beyond an extremum
+    gives the slip at that extremum (:func:`peak_slip` for the positive one).
+
+    Parameters
+    ----------
+    p : TyreParams
+        Tyre parameters.
+    fy : float or array_like
+        Lateral force F_y [N] along +y.
+    camber : float or array_like
+        Camber γ [rad].
+    load : float or array_like
+        Normal load N [N].
+    fx : float or array_like, default 0.0
+        Longitudinal force F_x [N] on the same tyre.
+
+    Returns
+    -------
+    float or ndarray
+        Slip angle λ [rad].
+    """
+    if _all_scalars(fy, camber, load, fx):
+        return _lateral_slip_impl(p, fy, camber, load, fx, _FLOAT)
+    return _lateral_slip_impl(p, *_arrays(fy, camber, load, fx), _NUMPY)
+
+
 def peak_slip(p: TyreParams, camber, load, fx=0.0):
     """Slip angle at which F_y reaches its positive maximum.
 
