@@ -117,7 +117,8 @@ def bench_solver(quick: bool, baseline: str = SOLVER_BASELINE):
         solve_turn(bike, 50.0, 20.0)
     finally:
         steady.evaluate = evaluate
-    t_eval, _, _ = timed(lambda: evaluate(*_evaluate_args(steady, bike, res, 10)), repeat=9)
+    args = _evaluate_args(steady, bike, res, 10)
+    t_eval, _, _ = timed(lambda: evaluate(*args), repeat=9)
     print(f"one solve (Motorcycle 1, R = 50 m, V = 20 m/s): {t_one * 1e3:.2f} ms "
           f"({res.iterations} Newton iterations, residual {res.residual:.1e}; {len(calls)} "
           f"evaluations of {max(calls)} states at most, one of 10 states "
