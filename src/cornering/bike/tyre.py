@@ -443,6 +443,43 @@ def lateral_force(p: TyreParams, slip, camber, load, fx=0.0):
     return _lateral_force_impl(p, *_arrays(slip, camber, load, fx), _NUMPY)
 
 
+def _lateral_slip_impl(p: TyreParams, fy, camber, load, fx, m):
+    n, c_lambda, d0, d0_div, e = _lateral_coefficients(p, camber, load, fx, m)
+    sv0 = p.d6 * n * camber
+    q = m.minimum(m.maximum((fy / e - sv0) / d0_div, -1.0), 1.0)     # sin(C arctan X)
+    x = m.tan(m.asin(q) / p.shape_c)
+    return e * (p.shape_c * d0_div * x + sv0 * e) / c_lambda - p.camber_ratio * camber
+
+
+def lateral_slip(p: TyreParams, fy, camber, load, fx=0.0):
+    """Slip angle that gives the lateral force ``fy``: the inverse of :func:`lateral_force`.
+
+    On the rising branch, between the force's two extrema; a force beyond an extremum
+    gives the slip at that extremum (:func:`peak_slip` for the positive one).
+
+    Parameters
+    ----------
+    p : TyreParams
+        Tyre parameters.
+    fy : float or array_like
+        Lateral force F_y [N] along +y.
+    camber : float or array_like
+        Camber γ [rad].
+    load : float or array_like
+        Normal load N [N].
+    fx : float or array_like, default 0.0
+        Longitudinal force F_x [N] on the same tyre.
+
+    Returns
+    -------
+    float or ndarray
+        Slip angle λ [rad].
+    """
+    if _all_scalars(fy, camber, load, fx):
+        return _lateral_slip_impl(p, fy, camber, load, fx, _FLOAT)
+    return _lateral_slip_impl(p, *_arrays(fy, camber, load, fx), _NUMPY)
+
+
 def peak_slip(p: TyreParams, camber, load, fx=0.0):
     """Slip angle at which F_y reaches its positive maximum.
 
@@ -899,6 +936,46 @@ def tyre_forces_kernel(p: TyreParams, split: bool = False):
         return fx, fy, -(trail0 * (0.0 if 0.0 > tr else tr)) * fy + twist * n * camber
 
     return forces
+
+
+# --------------------------------------------------------------------------------------------------
+# Array entry point for the steady solver's batched evaluation: the same formulas.
+# --------------------------------------------------------------------------------------------------
+
+
+def tyre_moments_arrays(p: TyreParams, slip, camber, load, fx, wheel_radius: float,
+                        rolling_radius) -> tuple:
+    """Lateral force and every moment of one tyre over a batch, for float arrays only.
+
+    The formulas of :func:`lateral_force`, :func:`aligning_moment`, :func:`twisting_moment`
+    and :func:`rolling_resistance_moments` in one call, without their per-call type dispatch
+    (the steady solver evaluates a few states at a time, where that dispatch is a fifth of
+    the cost).
+
+    Parameters
+    ----------
+    p : TyreParams
+        Tyre parameters.
+    slip, camber, load, fx, rolling_radius : ndarray
+        Slip angle λ [rad], camber γ [rad], normal load N [N], longitudinal force F_x [N] and
+        rolling radius [m], arrays of one shape.
+    wheel_radius : float
+        The wheel's outer radius r = ρ + t [m].
+
+    Returns
+    -------
+    tuple
+        ``(F_y [N], aligning moment [N·m], twisting moment [N·m], M_y [N·m], M_z [N·m])``,
+        the last two the rolling-resistance moment about the tyre's lateral axis and its
+        normal, as :func:`rolling_resistance_moments`.
+    """
+    fy = _lateral_force_impl(p, slip, camber, load, fx, _NUMPY)
+    m_align = -_trail_impl(p, slip, _NUMPY) * fy
+    m_twist = _twisting_impl(p, camber, load, _NUMPY)
+    m_lat, m_norm = _rolling_resistance_impl(p.rolling_resistance,
+                                             p.rolling_resistance_model == SHIFTED_NORMAL,
+                                             wheel_radius, _NUMPY, load, camber, rolling_radius)
+    return fy, m_align, m_twist, m_lat, m_norm
 
 
 # --------------------------------------------------------------------------------------------------
