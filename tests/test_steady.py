@@ -188,6 +188,19 @@ def test_roll_input_inverts_speed_input(venox):
     assert b.steer_torque == pytest.approx(a.steer_torque, abs=1e-7)
 
 
+@pytest.mark.parametrize("name,R,roll", [("motorcycle1", 300.0, 0.6), ("venox", 100.0, 0.8),
+                                         ("yamaha", 300.0, 0.8)])
+def test_roll_input_reaches_fast_turns(name, R, roll):
+    """A turn given by its roll, tens of m/s from the first guess's speed, is found (the speed's
+    Newton step was once limited like an angle, 0.2 m/s, and these turns were reported as
+    beyond the rear tyre's grip); it is the turn solved at that speed."""
+    bike = load_bike(name)
+    b = solve_turn(bike, R, roll=roll)
+    assert b.ok, b.message()
+    a = solve_turn(bike, R, b.speed)
+    assert a.ok and a.roll == pytest.approx(roll, abs=1e-10)
+
+
 # ---------------------------------------------------------------- kinematics vs thesis formulas
 
 @pytest.mark.parametrize("phi_deg,delta_deg", [(0, 10), (30, 2), (45, -3), (20, 25)])

@@ -664,6 +664,7 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
         scale[IDX["phi"]] = 10.0
     h = 1e-7 * scale
     nu = scale.size
+    attitude_scale = scale[:4]
 
     def unpack(zz, idx):
         """(x, V) of Newton variables ``zz`` of the turns ``idx``."""
@@ -728,8 +729,9 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
             exact[stale] = True
         fd = exact[idx]                   # this iteration's Jacobian is at the iterate
         step = _solve_steps(J[idx], ra)
-        # limit the attitude part of the step to keep Newton in the physical basin
-        ang = np.maximum.reduce(np.abs(step[:, :4]), axis=1)
+        # limit the attitude part of the step to keep Newton in the physical basin: 0.2 rad,
+        # and 2 m/s where the speed takes the roll's slot (its scale, 10 m/s, against 1 rad)
+        ang = np.maximum.reduce(np.abs(step[:, :4]) / attitude_scale, axis=1)
         big = ang > 0.2
         if big.any():
             step[big] *= (0.2 / ang[big])[:, None]
