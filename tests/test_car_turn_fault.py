@@ -3,8 +3,8 @@
 One scenario of ``scenarios/fs_car.yaml`` runs through the whole cross-validation (settle, dt
 and dt/2 continuations, budget); its settled runs are then compared with a solver whose front
 anti-roll bar is 5 % stiffer. The fault shifts the roll stiffness split, so the load transfer of
-both axles and the roll move: measured 21-34 tolerances on the four loads and 28 on the roll
-(the travels 3-16). The check must say so; the unperturbed comparison passes. About 45 s.
+both axles and the roll move: measured 18-62 tolerances on the four loads and 45 on the roll
+(the travels 2-19). The check must say so; the unperturbed comparison passes. About 45 s.
 """
 
 import dataclasses
@@ -38,7 +38,7 @@ def test_a_stiffer_front_bar_in_the_solver_is_caught(low_g_turn):
     checks = ct.compare_turn(wrong, out.sim_dt, out.sim_half_dt,
                              ct.solver_part(car, wrong, wrong_vm),
                              ct.closure_part(car, wrong, wrong_vm,
-                                             out.sim_half_dt.tie_rod_offsets),
+                                             out.sim_half_dt.closure_offsets),
                              ct.held_part(car, wrong, wrong_vm, out.sim_half_dt))
     failed = {c.quantity: abs(c.error) / c.tolerance for c in checks if not c.passed}
     assert {"load_fl", "load_fr", "load_rl", "load_rr"} <= set(failed), failed

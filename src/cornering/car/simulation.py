@@ -40,7 +40,8 @@ from .tyre import forces as tyre_forces
 from .vehicle import CORNERS, Vehicle
 
 __all__ = ["CarSimConfig", "CarSimResult", "CarSimulation", "simulate_turn", "STATE_KEYS",
-           "SETTLE_STD", "SETTLE_DRIFT", "check_step", "SPIN_STEP_LIMIT"]
+           "SETTLE_STD", "SETTLE_DRIFT", "check_step", "SPIN_STEP_LIMIT", "CLOSURE_ROWS",
+           "CONTINUATION_LEAD"]
 
 SHORT = ("fl", "fr", "rl", "rr")
 #: The settled state's keys (SI), as :meth:`cornering.car.steady.TurnResult.state`.
@@ -121,7 +122,14 @@ class CarSimResult:
     radius: float
     speed: float
     turn: str
-    tie_rod_offsets: np.ndarray = None   #: mean over the window's samples (FL..RR) [m]
+    #: Every loop's signed opening, mean over the window's samples (FL..RR × the constraint
+    #: solver's ten rows; :meth:`CarSimulation.closure_offsets`) [m].
+    closure_offsets: np.ndarray = None
+
+    @property
+    def tie_rod_offsets(self) -> np.ndarray:
+        """The tie rods' openings of :attr:`closure_offsets` (FL..RR, row 6) [m]."""
+        return None if self.closure_offsets is None else self.closure_offsets[:, TIE_ROD_ROW]
 
 
 def _mat(q, getm):
@@ -160,6 +168,15 @@ def _sub(a, b):
 def _scale(k, a):
     return (k * a[0], k * a[1], k * a[2])
 
+
+#: The loops the simulation closes by constraints → the constraint solver's rows of each
+#: (:mod:`cornering.car.kinematics`; the names are :func:`urdf_gen.car.car_urdf`'s closures).
+CLOSURE_ROWS = {"uca": (3, 4, 5), "tie_rod": (6,), "pushrod": (8,), "drop_link": (9,)}
+TIE_ROD_ROW = 6
+#: Simulated time each continuation runs before its window [s]: the switch to dt/2 closes the
+#: loops' openings (which scale with dt²) within a few steps, a kick, and the car then relaxes
+#: from the dt steady state toward the dt/2 one; both continuations skip the same stretch.
+CONTINUATION_LEAD = 1.0
 
 #: Largest λ·dt of the wheel-spin mode (λ = r² K_x/(I V)) the explicit step is allowed (it
 #: diverges at 2).
@@ -436,24 +453,46 @@ class CarSimulation(PybulletModel):
             worst = max(worst, float(np.linalg.norm(pa - pb_)))
         return worst
 
-    def tie_rod_offsets(self) -> np.ndarray:
-        """Each corner's tie-rod loop held open now [m] (FL, FR, RL, RR): the upright's copy of
-        the outer ball joint minus the tie rod's, along the rod (the constraint solver's row 6)."""
+    def closure_offsets(self) -> np.ndarray:
+        """Every loop held open now, as the constraint solver's offsets [m], shape (4, 10).
+
+        Rows FL, FR, RL, RR; columns the rows of :mod:`cornering.car.kinematics`' Φ: 3-5 the
+        upper ball joint (the upright's copy of ``uca_outer`` minus the wishbone's, in the
+        chassis frame), 6 the tie rod, 8 the pushrod, 9 the drop link (each the other body's
+        copy of the link's far end minus the link's own, along the link from its tree joint:
+        the opening of its length). The lower ball joint and the other tree joints are exact
+        (0 in columns 0-2 and 7).
+        """
         c, lay = self.client, self.layout
-        out = np.zeros(4)
+        names = sorted({n for cl in lay.closures for n in (cl.link_a, cl.link_b)})
+        st = c.getLinkStates(self.body, [self.index[n] for n in names],
+                             computeForwardKinematics=1)
+        fr = {n: (np.array(s[0]), np.array(c.getMatrixFromQuaternion(s[1])).reshape(3, 3))
+              for n, s in zip(names, st)}
+        _, orn = c.getBasePositionAndOrientation(self.body)
+        Rc = np.array(c.getMatrixFromQuaternion(orn)).reshape(3, 3)
+
+        def at(link, X):
+            return fr[link][0] + fr[link][1] @ (np.asarray(X) - lay.coms[link])
+
+        out = np.zeros((4, 10))
+        by_name = {cl.name: cl for cl in lay.closures}
         for i, (axle, side) in enumerate(CORNERS):
-            cl = next(x for x in lay.closures if x.name == f"tie_rod_{axle}_{side}")
-            ia, ib = self.index[cl.link_a], self.index[cl.link_b]
-            sa, sb = c.getLinkStates(self.body, [ia, ib], computeForwardKinematics=1)
-            Ra = np.array(c.getMatrixFromQuaternion(sa[1])).reshape(3, 3)
-            Rb = np.array(c.getMatrixFromQuaternion(sb[1])).reshape(3, 3)
-            w = np.array(cl.where)
-            pa = np.array(sa[0]) + Ra @ (w - lay.coms[cl.link_a])
-            pb = np.array(sb[0]) + Rb @ (w - lay.coms[cl.link_b])
-            inner = np.array(sa[0]) + Ra @ (lay.frames[cl.link_a] - lay.coms[cl.link_a])
-            e = (pa - inner) / np.linalg.norm(pa - inner)
-            out[i] = float((pb - pa) @ e)
+            for loop, rows in CLOSURE_ROWS.items():
+                cl = by_name[f"{loop}_{axle}_{side}"]
+                pa, pb = at(cl.link_a, cl.where), at(cl.link_b, cl.where)
+                if len(rows) == 3:                    # a ball joint: the full vector
+                    out[i, rows[0]:rows[0] + 3] = Rc.T @ (pb - pa)
+                else:                                 # a two-force link: along its length
+                    root = at(cl.link_a, lay.frames[cl.link_a])
+                    e = (pa - root) / np.linalg.norm(pa - root)
+                    out[i, rows[0]] = float((pb - pa) @ e)
         return out
+
+    def tie_rod_offsets(self) -> np.ndarray:
+        """Each corner's tie-rod loop held open now [m] (FL..RR; :meth:`closure_offsets`' row
+        6): the upright's copy of the outer ball joint minus the tie rod's, along the rod."""
+        return self.closure_offsets()[:, TIE_ROD_ROW]
 
     def save(self):
         """A snapshot of the physics and the driver (for continuations)."""
@@ -492,7 +531,7 @@ class CarSimulation(PybulletModel):
             for key in hist:
                 hist[key].append(s[key])
             if k % (25 * cfg.sample_every) == 0:
-                tro.append((self.t, self.tie_rod_offsets()))
+                tro.append((self.t, self.closure_offsets()))
             if not all(math.isfinite(s[q]) for q in ("roll", "speed", "radius")):
                 reason, detail = "diverged", "a state became non-finite (NaN or infinity)"
                 break
@@ -527,12 +566,12 @@ class CarSimulation(PybulletModel):
         std = {q: float(np.std(arr[q][-n:])) if n else math.nan for q in STATE_KEYS}
         max_gap = max(max_gap, self.gaps())
         t_win = self.t - cfg.window
-        win = [o for t, o in tro if t >= t_win] or [self.tie_rod_offsets()]
+        win = [o for t, o in tro if t >= t_win] or [self.closure_offsets()]
         return CarSimResult(settled=settled, reason=reason, detail=detail, time=self.t,
                             state=state, std=std, history=arr, max_gap=max_gap,
                             steps=self.steps, wall_time=time.perf_counter() - t0w, config=cfg,
                             radius=self.radius, speed=self.speed, turn=self.turn,
-                            tie_rod_offsets=np.mean(win, axis=0))
+                            closure_offsets=np.mean(win, axis=0))
 
     def _settled(self, hist, n_win):
         if len(hist["t"]) < n_win:
@@ -561,12 +600,14 @@ class CarSimulation(PybulletModel):
 
 def simulate_turn(vm: Vehicle, radius: float, speed: float, turn: str = "left", *,
                   steer_ratio: float, config: CarSimConfig | None = None,
-                  continuation: float = 0.0, gui: bool = False,
-                  progress=None) -> tuple[CarSimResult, dict]:
+                  continuation: float = 0.0, lead: float = CONTINUATION_LEAD,
+                  gui: bool = False, progress=None) -> tuple[CarSimResult, dict]:
     """Run the car on a circle until it settles; optionally two continuations at dt and dt/2.
 
     Returns ``(result, extra)``: ``extra`` holds ``"dt"`` and ``"half_dt"`` results of
-    ``continuation`` seconds each from the settled state (empty when 0 or not settled).
+    ``continuation`` seconds each (empty when 0 or not settled). Both start from the settled
+    state and first run ``lead`` seconds that are not recorded (:data:`CONTINUATION_LEAD`),
+    so that their windows cover the same stretch of time, past the dt/2 run's switch transient.
     """
     cfg = config or CarSimConfig()
     with CarSimulation(vm, radius, speed, turn, steer_ratio, cfg, gui=gui) as sim:
@@ -574,8 +615,12 @@ def simulate_turn(vm: Vehicle, radius: float, speed: float, turn: str = "left", 
         extra = {}
         if res.settled and continuation > 0:
             snap = sim.save()
+            if lead > 0:
+                sim.run(lead, settle=False)
             extra["dt"] = sim.run(continuation, settle=False)
             sim.restore(snap, dt=cfg.dt / 2)
             sim.config = replace(sim.config, sample_every=cfg.sample_every * 2)
+            if lead > 0:
+                sim.run(lead, settle=False)
             extra["half_dt"] = sim.run(continuation, settle=False)
     return res, extra

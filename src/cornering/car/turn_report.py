@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .turns import QUANTITIES  # noqa: E402
+from .turns import PARTS, QUANTITIES  # noqa: E402
 
 __all__ = ["format_turn", "format_outcome", "textbook_rows", "textbook_figure", "map_rows",
            "map_figures", "summary_markdown", "turn_record", "TEXTBOOK_COLUMNS",
@@ -97,11 +97,10 @@ def format_outcome(o, wheelbase: float) -> str:
              f"{sim.config.dt * 1e3:g} ms; continuations of {sc.continuation:g} s at dt and dt/2); "
              f"largest loop-closure gap {gap * 1e6:.1f} um; {o.wall_time:.0f} s wall")
     L.append(f"  {'quantity':<16}{'unit':>6}{'simulation':>13}{'solver':>13}{'error':>11}"
-             f"{'tolerance':>11}  pass  budget (dt, spread, solver, closure, held)")
+             f"{'tolerance':>11}  pass  budget (" + ", ".join(PARTS) + ")")
     for c in o.checks:
         label, f, unit = QUANTITIES[c.quantity]
-        parts = ", ".join(f"{c.parts[k] * f:.2g}" for k in ("dt", "spread", "solver", "closure",
-                                                               "held"))
+        parts = ", ".join(f"{c.parts[k] * f:.2g}" for k in PARTS)
         L.append(f"  {label:<16}{unit:>6}{c.sim * f:13.5g}{c.solver * f:13.5g}"
                  f"{c.error * f:11.3g}{c.tolerance * f:11.3g}  {'ok  ' if c.passed else 'FAIL'}  "
                  f"{parts}")

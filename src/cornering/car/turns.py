@@ -10,21 +10,26 @@ Scenario files (``scenarios/fs_car.yaml``, schema ``cornering-car-turns/1``)::
 
 For each scenario :func:`run_turn` solves the turn (:mod:`cornering.car.steady`), runs the
 simulation until it settles (:mod:`cornering.car.simulation`), then two continuations from the
-settled state over the same stretch of time, at dt and at dt/2, and compares quantity by
-quantity with a tolerance from an error budget (:func:`budget`):
+settled state over the same stretch of time, at dt and at dt/2 (each past a lead-in that is not
+recorded: the switch to dt/2 kicks the loops and the car relaxes toward the dt/2 steady state,
+:data:`cornering.car.simulation.CONTINUATION_LEAD`), and compares quantity by quantity with a
+tolerance from an error budget (:func:`compare_turn`):
 
 ``dt``
     the time step's effect: |X(dt) − X(dt/2)| of the two continuations;
 ``spread``
-    the uncertainty of the window's mean over the continuation at dt: the larger of the batch-means
-    standard error and half the difference of the two halves' means;
+    the uncertainty of the window's mean over the continuation at dt (:func:`_spread`: the
+    larger of the batch-means standard error and half the difference of the two halves' means);
+``spread_half``
+    the same of the continuation at dt/2, the compared estimate's own window: a run that is
+    still relaxing after the switch to dt/2 shows here, not in the dt run;
 ``solver``
     the solver's residual carried to the quantity: the change one more Newton step makes;
 ``closure``
-    the multibody's loop-closure gaps carried to the quantity: the solver rerun with each
-    corner's tie rod held open by the signed opening the multibody's compared run held on
-    average (the loop that moves a wheel's toe, the most sensitive; the ball joints' gaps,
-    of the same size, move camber by about 1e-4° and are not carried);
+    the multibody's loop-closure gaps carried to the quantity (:func:`closure_part`): for each
+    loop (upper ball joint, tie rod, pushrod, drop link) the solver rerun with that loop held
+    open at every corner by the signed opening the compared run held on average; the
+    changes' magnitudes add (a bound to first order, whatever the signs do);
 ``held``
     the operating point the run held: the solver at the window's mean radius and speed against
     the solver at the target (the driver holds the circle to millimetres, not exactly).
@@ -46,7 +51,7 @@ import numpy as np
 from ..common.registry import models_dir
 from ..common.schema import ModelError, Reader, declares_schema, scenario_list
 
-__all__ = ["SCHEMA", "TurnScenario", "TurnOutcome", "QUANTITIES", "FLOORS", "COVERAGE",
+__all__ = ["SCHEMA", "TurnScenario", "TurnOutcome", "QUANTITIES", "FLOORS", "COVERAGE", "PARTS",
            "load_turn_scenarios", "is_turn_file", "turn_files", "run_turn", "run_turns",
            "compare_turn", "Check", "outcome_rows", "row_columns"]
 
@@ -54,6 +59,8 @@ SCHEMA = "cornering-car-turns/1"
 KEYS = ("name", "car", "radius_m", "speed_mps", "lateral_g", "turn", "dt_s", "duration_s",
         "continuation_s", "note")
 COVERAGE = 3.0
+#: The budget's parts (the module docstring), in the order of the CSV's ``part_*`` columns.
+PARTS = ("dt", "spread", "spread_half", "solver", "closure", "held")
 W = ("fl", "fr", "rl", "rr")
 #: Compared quantities: key → (label, display factor, display unit).
 QUANTITIES = {"roll": ("roll", 180 / math.pi, "deg"), "pitch": ("pitch", 180 / math.pi, "deg"),
@@ -218,25 +225,33 @@ def solver_part(car, turn, vm) -> dict:
     return {k: abs(b[k] - a[k]) for k in QUANTITIES}
 
 
-def closure_part(car, turn, vm, tie_rod_offsets) -> dict:
-    """Change of every quantity with each corner's tie rod held open as the run held it.
+def closure_part(car, turn, vm, closure_offsets) -> dict:
+    """Change of every quantity with the loops held open as the run held them (SI).
 
-    ``tie_rod_offsets`` (FL, FR, RL, RR) [m] are the multibody's signed tie-rod loop openings,
-    averaged over its window (:meth:`cornering.car.simulation.CarSimulation.tie_rod_offsets`);
-    the solver is rerun with its tie-rod constraints offset by them.
+    ``closure_offsets`` (4, 10) [m] are the multibody's signed loop openings, corners FL..RR
+    in the constraint solver's rows, averaged over its window
+    (:meth:`cornering.car.simulation.CarSimulation.closure_offsets`). For each loop of
+    :data:`cornering.car.simulation.CLOSURE_ROWS` the solver is rerun with that loop's rows
+    offset by them at all four corners; the magnitudes of the changes add.
     """
+    from .simulation import CLOSURE_ROWS
     from .steady import solve_turn
     a = turn.state()
-    off = np.zeros((4, 10))
-    off[:, 6] = np.asarray(tie_rod_offsets, dtype=float)
-    if not np.any(off):
-        return {k: 0.0 for k in QUANTITIES}
-    t = solve_turn(car, turn.radius, turn.speed, turn=turn.turn, vm=vm, guess=turn.x,
-                   offsets=off)
-    if not t.ok:
-        return {k: math.nan for k in QUANTITIES}
-    b = t.state()
-    return {k: abs(b[k] - a[k]) for k in QUANTITIES}
+    offsets = np.asarray(closure_offsets, dtype=float).reshape(4, 10)
+    out = {k: 0.0 for k in QUANTITIES}
+    for rows in CLOSURE_ROWS.values():
+        off = np.zeros((4, 10))
+        off[:, list(rows)] = offsets[:, list(rows)]
+        if not np.any(off):
+            continue
+        t = solve_turn(car, turn.radius, turn.speed, turn=turn.turn, vm=vm, guess=turn.x,
+                       offsets=off)
+        if not t.ok:
+            return {k: math.nan for k in QUANTITIES}
+        b = t.state()
+        for k in QUANTITIES:
+            out[k] += abs(b[k] - a[k])
+    return out
 
 
 def held_part(car, turn, vm, sim) -> dict:
@@ -255,7 +270,12 @@ def held_part(car, turn, vm, sim) -> dict:
 
 def compare_turn(turn, sim_dt, sim_half, solver_parts: dict, closure: dict,
                  held: dict | None = None) -> list:
-    """Checks of the dt/2 continuation's state against the solver's turn, with the budget."""
+    """Checks of the dt/2 continuation's state against the solver's turn, with the budget.
+
+    ``sim_dt`` and ``sim_half`` are the continuations at dt and dt/2 (their ``state``, the
+    window's means, and ``history``, its samples); the other parts are dicts by quantity (SI)
+    from :func:`solver_part`, :func:`closure_part` and :func:`held_part`.
+    """
     ref = turn.state()
     out = []
     for q in QUANTITIES:
@@ -263,6 +283,7 @@ def compare_turn(turn, sim_dt, sim_half, solver_parts: dict, closure: dict,
         a = ref[q]
         parts = {"dt": abs(sim_half.state[q] - sim_dt.state[q]),
                  "spread": _spread(sim_dt.history[q]),
+                 "spread_half": _spread(sim_half.history[q]),
                  "solver": solver_parts.get(q, 0.0), "closure": closure.get(q, 0.0),
                  "held": (held or {}).get(q, 0.0)}
         comb = math.sqrt(sum(v * v for v in parts.values()))
@@ -319,7 +340,7 @@ def run_turn(sc: TurnScenario, progress=None) -> TurnOutcome:
         out.wall_time = time.perf_counter() - t0
         return out
     out.checks = compare_turn(turn, out.sim_dt, out.sim_half_dt, solver_part(car, turn, vm),
-                              closure_part(car, turn, vm, out.sim_half_dt.tie_rod_offsets),
+                              closure_part(car, turn, vm, out.sim_half_dt.closure_offsets),
                               held_part(car, turn, vm, out.sim_half_dt))
     n_fail = sum(not c.passed for c in out.checks)
     out.reason = (f"settled at {sim.time:.1f} s" if not n_fail
@@ -343,8 +364,7 @@ def row_columns() -> list:
     """Columns of :func:`outcome_rows` (public units in the names)."""
     return ["scenario", "radius_m", "speed_mps", "lateral_g", "turn", "settled", "reason",
             "quantity", "unit", "sim", "solver", "error", "tolerance", "ratio", "pass",
-            "part_dt", "part_spread", "part_solver", "part_closure", "part_held",
-            "settle_time_s",
+            *(f"part_{k}" for k in PARTS), "settle_time_s",
             "max_closure_gap_um", "wall_time_s"]
 
 
