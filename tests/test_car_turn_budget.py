@@ -18,7 +18,7 @@ import pytest
 
 from cornering.car import turns as ct
 from cornering.car.model import load_car
-from cornering.car.simulation import CLOSURE_ROWS
+from cornering.car.multibody import CLOSURE_ROWS
 from cornering.car.steady import solve_turn
 from cornering.car.vehicle import vehicle
 

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .model import Car
+from .multibody import CLOSURE_ROWS
 from .outputs import BY_KEY, Output
 from .sweeps import PathResult, Sweep, closed_form_sweep, multibody_sweep, solve_sweep
 
@@ -52,7 +53,7 @@ SAFETY = 2.0
 REL_FLOOR = 1e-9
 ABS_FLOOR = 1e-12
 #: Closure (without the side suffix) → the solver's constraint rows it corresponds to.
-GAP_PATTERNS = {"uca": (3, 4, 5), "tie_rod": (6,), "pushrod": (8,), "drop_link": (9,)}
+GAP_PATTERNS = CLOSURE_ROWS
 #: Closed form against the solver, relative to the output's scale over the sweep (at least 1 in
 #: SI units): pose outputs, and rates (the construction's positions are good to ~1e-15 m, its
 #: rates central differences over 1 µm: 1e-15/1e-6 ≈ 1e-9, with a factor 1000).

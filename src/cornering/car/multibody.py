@@ -42,7 +42,12 @@ import numpy as np
 from .metrics import CornerPose
 from .model import Car
 
-__all__ = ["RigSettings", "RigRead", "AxleRig", "MultibodySweep", "run_sweep"]
+__all__ = ["RigSettings", "RigRead", "AxleRig", "MultibodySweep", "run_sweep", "CLOSURE_ROWS"]
+
+#: The loops closed by constraints (:func:`urdf_gen.car.axle_urdf`'s and ``car_urdf``'s
+#: closures, without the corner's suffix) → the rows of :mod:`cornering.car.kinematics`' Φ
+#: each corresponds to: how a measured gap is handed to the constraint solver as an offset.
+CLOSURE_ROWS = {"uca": (3, 4, 5), "tie_rod": (6,), "pushrod": (8,), "drop_link": (9,)}
 
 
 @dataclass(frozen=True)

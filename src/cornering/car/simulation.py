@@ -35,12 +35,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .driver import DriverGains, DriverState, DriverTarget, drive
-from .multibody import PybulletModel
+from .multibody import CLOSURE_ROWS, PybulletModel
 from .tyre import forces as tyre_forces
 from .vehicle import CORNERS, Vehicle
 
 __all__ = ["CarSimConfig", "CarSimResult", "CarSimulation", "simulate_turn", "STATE_KEYS",
-           "SETTLE_STD", "SETTLE_DRIFT", "check_step", "SPIN_STEP_LIMIT", "CLOSURE_ROWS",
+           "SETTLE_STD", "SETTLE_DRIFT", "check_step", "SPIN_STEP_LIMIT",
            "CONTINUATION_LEAD"]
 
 SHORT = ("fl", "fr", "rl", "rr")
@@ -169,10 +169,7 @@ def _scale(k, a):
     return (k * a[0], k * a[1], k * a[2])
 
 
-#: The loops the simulation closes by constraints → the constraint solver's rows of each
-#: (:mod:`cornering.car.kinematics`; the names are :func:`urdf_gen.car.car_urdf`'s closures).
-CLOSURE_ROWS = {"uca": (3, 4, 5), "tie_rod": (6,), "pushrod": (8,), "drop_link": (9,)}
-TIE_ROD_ROW = 6
+TIE_ROD_ROW = CLOSURE_ROWS["tie_rod"][0]
 #: Simulated time each continuation runs before its window [s]: the switch to dt/2 closes the
 #: loops' openings (which scale with dt²) within a few steps, a kick, and the car then relaxes
 #: from the dt steady state toward the dt/2 one; both continuations skip the same stretch.

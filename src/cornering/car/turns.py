@@ -231,10 +231,10 @@ def closure_part(car, turn, vm, closure_offsets) -> dict:
     ``closure_offsets`` (4, 10) [m] are the multibody's signed loop openings, corners FL..RR
     in the constraint solver's rows, averaged over its window
     (:meth:`cornering.car.simulation.CarSimulation.closure_offsets`). For each loop of
-    :data:`cornering.car.simulation.CLOSURE_ROWS` the solver is rerun with that loop's rows
+    :data:`cornering.car.multibody.CLOSURE_ROWS` the solver is rerun with that loop's rows
     offset by them at all four corners; the magnitudes of the changes add.
     """
-    from .simulation import CLOSURE_ROWS
+    from .multibody import CLOSURE_ROWS
     from .steady import solve_turn
     a = turn.state()
     offsets = np.asarray(closure_offsets, dtype=float).reshape(4, 10)
