@@ -7,8 +7,9 @@ Usage::
     python benchmarks/bench.py --modes    # only the modes (dynamic model)
     python benchmarks/bench.py --quick    # naive map loop on a quarter of the grid; one
                                           # repeat of each simulated settle
-    python benchmarks/bench.py --solver-baseline REV   # one solve and the map against REV's
-                                          # (default: the solver before issue 17 target 4)
+    python benchmarks/bench.py --solver-baseline REV[,REV]   # one solve and the map against
+                                          # each REV's (default: issue 17's commit and the
+                                          # solver before its target 4)
     python benchmarks/bench.py --crossval # one cross-validation scenario, with the held-point
                                           # error-budget comparison and with the old one
     python benchmarks/bench.py --cli      # only the command line's start-up
@@ -48,15 +49,21 @@ def timed(fn, repeat=5):
     return statistics.median(walls), statistics.median(cpus), out
 
 
-#: The solver before issue 17's target 4 (one solve under 2 ms): the same-run baseline of
-#: :func:`bench_solver`, exported with ``git archive`` as benchmarks/overall.py does.
-SOLVER_BASELINE = "c16fc01"
+#: The same-run baselines of :func:`bench_solver`, exported with ``git archive`` as
+#: benchmarks/overall.py does: the commit issue 17 was filed at (its "today", with the flat
+#: package layout) and the solver just before its target 4 (one solve under 2 ms).
+SOLVER_BASELINE = "df583b4,c16fc01"
 
 _SOLVE_TIMER = """
 import statistics, sys, time
-from cornering.bike.params import load_bike
-from cornering.bike.steady import solve_turn
-from cornering.bike.maps import compute_map
+try:                                 # before the bike subpackage (df583b4); first, since the
+    from cornering.params import load_bike        # editable install would supply today's
+    from cornering.steady import solve_turn       # cornering.bike to an older tree
+    from cornering.maps import compute_map
+except ImportError:
+    from cornering.bike.params import load_bike
+    from cornering.bike.steady import solve_turn
+    from cornering.bike.maps import compute_map
 bike = load_bike("motorcycle1")
 solve_turn(bike, 50.0, 20.0)
 one = []
@@ -97,7 +104,8 @@ def _solver_against_baseline(rev: str, rounds: int, map_repeat: int):
             for name, src in (("baseline", old_src), ("today", ROOT / "src")):
                 env = dict(os.environ, PYTHONPATH=str(src))
                 p = subprocess.run([sys.executable, "-c", _SOLVE_TIMER, str(map_repeat)],
-                                   env=env, capture_output=True, text=True, check=True)
+                                   env=env, capture_output=True, text=True, check=True,
+                                   cwd=src.parent)
                 out[name].append(tuple(float(v) for v in p.stdout.split()))
     return {k: tuple(statistics.median(col) for col in zip(*v)) for k, v in out.items()}
 
@@ -123,11 +131,11 @@ def bench_solver(quick: bool, baseline: str = SOLVER_BASELINE):
           f"({res.iterations} Newton iterations, residual {res.residual:.1e}; {len(calls)} "
           f"evaluations of {max(calls)} states at most, one of 10 states "
           f"{t_eval * 1e3:.2f} ms: {t_one / t_eval:.1f} evaluations' worth; target < 2 ms)")
-    if baseline:
-        r = _solver_against_baseline(baseline, 2 if quick else 3, 1 if quick else 3)
+    for rev in filter(None, (baseline or "").split(",")):
+        r = _solver_against_baseline(rev, 2 if quick else 3, 1 if quick else 3)
         if r:
             (o1, om), (n1, nm) = r["baseline"], r["today"]
-            print(f"  against {baseline} in the same run (alternating processes): one solve "
+            print(f"  against {rev} in the same run (alternating processes): one solve "
                   f"{n1 * 1e3:.2f} ms against {o1 * 1e3:.2f} ms ({n1 / o1:.2f}x), the 60 x 60 "
                   f"map {nm:.3f} s against {om:.3f} s ({nm / om:.2f}x)")
     from cornering.bike.steady import solve_batch
@@ -642,9 +650,10 @@ def main():
     ap.add_argument("--envelope", type=int, default=0, metavar="N",
                     help="pass rates of N random turns per seed motorcycle")
     ap.add_argument("--jobs", type=int, default=2, help="processes of --settle and --envelope")
-    ap.add_argument("--solver-baseline", default=SOLVER_BASELINE, metavar="REV",
-                    help="commit whose one solve and map are timed in the same run (default "
-                    f"{SOLVER_BASELINE}, before issue 17 target 4); '' for none")
+    ap.add_argument("--solver-baseline", default=SOLVER_BASELINE, metavar="REV[,REV]",
+                    help="commits whose one solve and map are timed in the same run (default "
+                    f"{SOLVER_BASELINE}: issue 17's commit and the solver before its target 4); "
+                    "'' for none")
     ap.add_argument("--overall", action="store_true",
                     help="also the time to a verdict against a baseline commit "
                     "(benchmarks/overall.py)")
