@@ -130,7 +130,7 @@ def _solve_points(vd, R, V, D, bank=0.0, x0=None):
     if solve.size:
         bank_s = bank[solve] if np.ndim(bank) else bank
         sol = newton(vd, R[solve], D[solve], V=V[solve], bank=bank_s,
-                     x0=None if x0 is None else x0[solve])
+                     x0=None if x0 is None else x0[solve], slip_guess=True)
         x[solve] = sol.x[:, :-1]
         conv[solve] = sol.converged
     xs = np.where(np.isfinite(x), x, 0.0)

@@ -634,8 +634,9 @@ def newton(vd: VehicleData, R, d, V=None, phi=None, x0=None, tol=1e-12, max_iter
     With ``details`` the result also carries :func:`evaluate`'s details at the final states,
     taken from the evaluations Newton made, with no further evaluation. With ``slip_guess``
     (and no ``x0``) the first guess includes the tyres' slips (:func:`_initial_guess`): the
-    single-turn calls use it; maps keep the plain guess, on which their grid, hole filling
-    and limit search were tuned.
+    single-turn calls and the maps' grid use it (the map in 0.21 s instead of 0.28 s, the same
+    feasible turns and rolls within 2e-12 rad; its limit line, continued from the grid's last
+    held turns, moves by up to 1.3e-3 at R = 5 m, inside the limit search's 2e-3).
     """
     free_speed = V is None
     R = np.asarray(R, dtype=float)
