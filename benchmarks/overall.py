@@ -56,7 +56,10 @@ def run_set(src: Path, files: list[Path], jobs: int, csv_path: Path):
 
     The settle times [s] are the settling runs' simulated time to the settled verdict.
     """
-    env = dict(os.environ, PYTHONPATH=str(src), OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    # the tree's src and root (urdf_gen) ahead of the editable install, whose finder would
+    # supply today's modules for any the tree lacks (the run's folder, src.parent, also does)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(src), str(src.parent)]),
+               OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "cornering.cli", "validate", *map(str, files), "--jobs",
            str(jobs), "--csv", str(csv_path), "--quiet"]
     t0 = time.perf_counter()
