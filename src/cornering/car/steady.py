@@ -267,40 +267,67 @@ def _guess(vm: Vehicle, radius: float, speed: float, tau: float) -> np.ndarray:
 
 
 def _newton(vm, x0, radius, speed, tau, tol=RESIDUAL_TOL, max_iter=MAX_ITER, offsets=None):
+    """Damped Newton on the 14 unknowns from ``x0``: ``(x, max |residual|, iterations, ok)``.
+
+    The Jacobian is a forward difference, its 14 perturbed states evaluated in one batch with
+    the state itself (a batch of 15 costs about what one state does). Each full step is
+    evaluated that way, so an accepted full step brings the next iteration's Jacobian with it;
+    a step cut back by the line search is evaluated alone and its Jacobian comes at the next
+    iteration.
+    """
+    fails = (ValueError, FloatingPointError, np.linalg.LinAlgError)
+
+    def with_jacobian(z):
+        Z = np.repeat(z[None], N_UNKNOWNS + 1, axis=0)
+        Z[1:] += np.diag(_FD)
+        Rr = _evaluate(vm, Z, radius, speed, tau, offsets=offsets)
+        return Rr[0], (Rr[1:] - Rr[0]).T / _FD
+
+    def alone(z):
+        return _evaluate(vm, z[None], radius, speed, tau, offsets=offsets)[0]
+
     x = np.array(x0, dtype=float)
-    r = _evaluate(vm, x[None], radius, speed, tau, offsets=offsets)[0]
+    try:
+        r, J = with_jacobian(x)
+    except fails:
+        r, J = alone(x), None          # raises as before when the state itself fails
     err = float(np.abs(r).max())
     it = 0
+    # limit the step (angles and travels stay small; slips below 0.3)
+    lim = np.array([0.02, 0.05, 0.05, 0.05, 0.01] + [0.01] * 4 + [0.05] * 4 + [200.0])
     while err > tol and it < max_iter:
         it += 1
-        X = np.repeat(x[None], N_UNKNOWNS + 1, axis=0)
-        X[1:] += np.diag(_FD)
+        if J is None:
+            try:
+                r, J = with_jacobian(x)
+            except fails:
+                return x, err, it, False
         try:
-            Rr = _evaluate(vm, X, radius, speed, tau, offsets=offsets)
-        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
-            return x, err, it, False
-        J = (Rr[1:] - Rr[0]).T / _FD
-        try:
-            dx = -np.linalg.solve(J, Rr[0])
+            dx = -np.linalg.solve(J, r)
         except np.linalg.LinAlgError:
             return x, err, it, False
-        # limit the step (angles and travels stay small; slips below 0.3)
-        lim = np.array([0.02, 0.05, 0.05, 0.05, 0.01] + [0.01] * 4 + [0.05] * 4 + [200.0])
         scale = min(1.0, float(np.min(lim / np.maximum(np.abs(dx), 1e-300))))
         dx *= scale
         lam = 1.0
         for _ in range(8):
             xn = x + lam * dx
+            Jn = None
             try:
-                rn = _evaluate(vm, xn[None], radius, speed, tau, offsets=offsets)[0]
-            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+                if lam == 1.0:
+                    try:
+                        rn, Jn = with_jacobian(xn)
+                    except fails:
+                        rn = alone(xn)
+                else:
+                    rn = alone(xn)
+            except fails:
                 rn = None
             if rn is not None and np.all(np.isfinite(rn)) and np.abs(rn).max() < max(err, tol):
                 break
             lam *= 0.5
         else:
             return x, err, it, False
-        x, r, err = xn, rn, float(np.abs(rn).max())
+        x, r, J, err = xn, rn, Jn, float(np.abs(rn).max())
     return x, err, it, err <= tol
 
 
