@@ -156,7 +156,7 @@ class CornerBodies:
 def _rot(c, e, th, X):
     r = np.broadcast_to(X - c, (th.shape[0], 3))
     cth, sth = np.cos(th)[:, None], np.sin(th)[:, None]
-    return c + cth * r + sth * np.cross(e, r) + (1.0 - cth) * (r @ e)[:, None] * e
+    return c + cth * r + sth * cross(e, r) + (1.0 - cth) * (r @ e)[:, None] * e
 
 
 def corner_bodies(car: Car, axle: str, side: str, travel, rack=0.0,
@@ -182,13 +182,13 @@ def corner_bodies(car: Car, axle: str, side: str, travel, rack=0.0,
         return wc + R @ (p[name] - s.wc0)
 
     def up_vel(X):
-        return vc + np.cross(om, X - wc)
+        return vc + cross(om, X - wc)
 
     def arm(cax, e, k, X):
         return _rot(cax, e, th[:, k], X)
 
     def arm_vel(cax, e, k, X):
-        return dq[:, 6 + k][:, None] * np.cross(e, X - cax)
+        return dq[:, 6 + k][:, None] * cross(e, X - cax)
 
     com, vel = {}, {}
     com["upright"] = wc
