@@ -126,11 +126,6 @@ class CarSimResult:
     #: solver's ten rows; :meth:`CarSimulation.closure_offsets`) [m].
     closure_offsets: np.ndarray = None
 
-    @property
-    def tie_rod_offsets(self) -> np.ndarray:
-        """The tie rods' openings of :attr:`closure_offsets` (FL..RR, row 6) [m]."""
-        return None if self.closure_offsets is None else self.closure_offsets[:, TIE_ROD_ROW]
-
 
 def _mat(q, getm):
     m = getm(q)
@@ -169,7 +164,6 @@ def _scale(k, a):
     return (k * a[0], k * a[1], k * a[2])
 
 
-TIE_ROD_ROW = CLOSURE_ROWS["tie_rod"][0]
 #: Simulated time each continuation runs before its window [s]: the switch to dt/2 closes the
 #: loops' openings (which scale with dt²) within a few steps, a kick, and the car then relaxes
 #: from the dt steady state toward the dt/2 one; both continuations skip the same stretch.
@@ -485,11 +479,6 @@ class CarSimulation(PybulletModel):
                     e = (pa - root) / np.linalg.norm(pa - root)
                     out[i, rows[0]] = float((pb - pa) @ e)
         return out
-
-    def tie_rod_offsets(self) -> np.ndarray:
-        """Each corner's tie-rod loop held open now [m] (FL..RR; :meth:`closure_offsets`' row
-        6): the upright's copy of the outer ball joint minus the tie rod's, along the rod."""
-        return self.closure_offsets()[:, TIE_ROD_ROW]
 
     def save(self):
         """A snapshot of the physics and the driver (for continuations)."""
