@@ -644,6 +644,13 @@ def _progress(label: str, unit: str = "", quiet: bool = False):
     return report
 
 
+def _line(text: str) -> None:
+    """One progress line on stderr, the text and its newline in one write: ``print`` writes
+    them apart, and a Ctrl-C between the two left the interrupt's error line glued to it."""
+    sys.stderr.write(text + "\n")
+    sys.stderr.flush()
+
+
 class _Bar:
     """A tqdm progress bar on stderr, only on a terminal and unless ``quiet``.
 
@@ -670,7 +677,7 @@ class _Bar:
         if self._bar is not None:
             self._bar.write(line, file=sys.stderr)
         else:
-            print(line, file=sys.stderr, flush=True)
+            _line(line)
 
     def close(self) -> None:
         if self._bar is not None:
@@ -1298,8 +1305,8 @@ def _validate_car_kinematics(args) -> tuple[int, bool, int]:
         worst = max(o.checks, key=lambda c: c.worst_ratio, default=None)
         tail = (f"; closest to its tolerance: {worst.output.name} at "
                 f"{worst.worst_ratio:.2f} of it" if worst is not None else "")
-        print(f"[car {i + 1}/{len(scs)}] {o.name}: {'PASS' if o.passed else 'FAIL'}: "
-              f"{o.reason}{gap}{tail}; {o.wall_time:.1f} s wall", file=sys.stderr, flush=True)
+        _line(f"[car {i + 1}/{len(scs)}] {o.name}: {'PASS' if o.passed else 'FAIL'}: "
+              f"{o.reason}{gap}{tail}; {o.wall_time:.1f} s wall")
     outcomes = car_scenarios.run_scenarios(scs, on_outcome=report)
     with outputs:
         if csv_path:
@@ -1349,8 +1356,8 @@ def _validate_car_turns(args, files) -> tuple[int, int]:
         worst = max(o.checks, key=lambda c: c.ratio, default=None)
         tail = (f"; closest to its tolerance: {car_turns.QUANTITIES[worst.quantity][0]} at "
                 f"{worst.ratio:.2f} of it" if worst is not None else "")
-        print(f"[car turn {done[0]}/{len(scs)}] {o.name}: {'PASS' if o.passed else 'FAIL'}: "
-              f"{o.reason}{tail}; {o.wall_time:.0f} s wall", file=sys.stderr, flush=True)
+        _line(f"[car turn {done[0]}/{len(scs)}] {o.name}: {'PASS' if o.passed else 'FAIL'}: "
+              f"{o.reason}{tail}; {o.wall_time:.0f} s wall")
     jobs = 1 if args.scheduler else (args.jobs or None)
     if jobs is None:
         from .common.sweep import default_jobs
